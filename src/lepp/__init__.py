@@ -1,0 +1,47 @@
+"""lepp: polygon meshes from the terminal-edge regions of a triangulation.
+
+The pipeline, in the order the data flows: triangulation → labels → regions
+(→ boundaries → repair → mesh). Kernels are jit-compiled JAX functions over
+flat arrays; drivers run them and return NumPy arrays.
+"""
+
+from ._triangulation import Triangulation, bucket_size
+from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
+from ._pointer_jumping import NOT_CONVERGED, first_marked
+from ._regions import Regions, find_regions, region_parents
+from ._fans import fan_starts
+from ._reductions import (
+    RegionReductions,
+    region_areas,
+    region_perimeters,
+    region_triangle_counts,
+    region_vertex_counts,
+    triangle_areas,
+)
+from ._analysis import KernelError, RegionAnalysis, analyze
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Triangulation",
+    "bucket_size",
+    "EdgeLabel",
+    "longest_edges",
+    "edge_labels",
+    "is_frontier",
+    "first_marked",
+    "NOT_CONVERGED",
+    "Regions",
+    "find_regions",
+    "region_parents",
+    "fan_starts",
+    "RegionReductions",
+    "triangle_areas",
+    "region_areas",
+    "region_perimeters",
+    "region_triangle_counts",
+    "region_vertex_counts",
+    "KernelError",
+    "RegionAnalysis",
+    "analyze",
+]

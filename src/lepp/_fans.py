@@ -1,0 +1,49 @@
+"""Fans: the triangles around a vertex between two consecutive frontier edges.
+
+Around a vertex `v`, the out-going half-edges in counter-clockwise order are
+`h, rot(h), rot(rot(h)), ...` with `rot(h) = twin(prev(h))`. A *fan* is a
+maximal run of them whose separating edges are not frontier edges; it lies in
+one terminal-edge region. Each fan starts (at its clockwise end) with a
+frontier half-edge, its *fan start*. Going clockwise, `rot^-1(h) =
+next(twin(h))` never leaves a fan without crossing a frontier edge, so the
+fan start of every half-edge is the first frontier half-edge along that chain.
+
+The polygon walk (boundary kernel) and the distinct-vertex count of a region
+both rest on fan starts.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from ._pointer_jumping import first_marked
+
+__all__ = ["next_half_edge", "prev_half_edge", "fan_starts"]
+
+
+def next_half_edge(h: jax.Array) -> jax.Array:
+    """`3t + (j + 1) % 3` for `h = 3t + j`. Jittable; any integer shape."""
+    return h - h % 3 + (h + 1) % 3
+
+
+def prev_half_edge(h: jax.Array) -> jax.Array:
+    """`3t + (j + 2) % 3` for `h = 3t + j`. Jittable; any integer shape."""
+    return h - h % 3 + (h + 2) % 3
+
+
+@jax.jit
+def fan_starts(twins: jax.Array, frontier: jax.Array):
+    """Fan start of every half-edge (itself if it is a frontier half-edge).
+
+    **Arguments:** `twins` `(3T,)` int32 (sentinel `3T`); `frontier` `(3T,)` bool.
+    Boundary half-edges must be frontier.
+
+    **Returns:** `(start, error)`: `(3T,)` int32 and the int32 error code of
+    `first_marked` (non-zero if some vertex has no frontier edge at all, which
+    Lemma 2.4 rules out for valid labels). Jittable.
+    """
+    nh = twins.shape[0]
+    h = jnp.arange(nh, dtype=jnp.int32)
+    succ = jnp.where(twins >= nh, h, next_half_edge(twins))
+    return first_marked(succ.astype(jnp.int32), frontier)

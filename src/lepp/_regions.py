@@ -1,0 +1,76 @@
+"""Terminal-edge regions (paper, Definition 2.2) by pointer jumping.
+
+Every triangle points to its neighbour across its longest edge. The two
+triangles of a terminal edge point to each other; both are made to point to
+the smaller id, the region's *root*. A triangle whose longest edge is on the
+boundary is the root of a boundary terminal-edge region. Following the
+pointers from any triangle walks its Lepp (Definition 2.1) to the root; the
+strict edge order makes every chain end there without loops.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+
+from ._pointer_jumping import first_marked
+
+__all__ = ["Regions", "find_regions", "region_parents"]
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Regions:
+    """Terminal-edge region of every triangle; a pytree.
+
+    - `region`: `(T,)` int32, the region id in `[0, num_regions)`, numbered in
+      the order of their root triangles; padding triangles get `T`.
+    - `root`: `(T,)` int32, the region's root triangle (smaller terminal triangle).
+    - `num_regions`: int32 scalar.
+    - `error`: int32 scalar, `NOT_CONVERGED` if pointer jumping hit its cap.
+    """
+
+    region: jax.Array
+    root: jax.Array
+    num_regions: jax.Array
+    error: jax.Array
+
+
+@jax.jit
+def region_parents(longest: jax.Array, twins: jax.Array) -> jax.Array:
+    """Parent of every triangle: the neighbour across its longest edge.
+
+    **Arguments:** `longest` `(T,)` int32; `twins` `(3T,)` int32 (sentinel `3T`).
+
+    **Returns:** `(T,)` int32; a root (terminal pair's smaller triangle, or a
+    triangle whose longest edge is on the boundary) is its own parent. Jittable.
+    """
+    T = longest.shape[0]
+    t = jnp.arange(T, dtype=jnp.int32)
+    tw = twins[3 * t + longest]
+    parent = jnp.where(tw >= 3 * T, t, tw // 3)
+    mutual = parent[parent] == t
+    return jnp.where(mutual, jnp.minimum(t, parent), parent).astype(jnp.int32)
+
+
+@jax.jit
+def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regions:
+    """Terminal-edge region of every triangle.
+
+    **Arguments:** `longest` `(T,)` int32 from `longest_edges`; `twins`
+    `(3T,)` int32; `valid` `(T,)` bool (False for padding).
+
+    **Returns:** `Regions`. Jittable; `num_regions` is a traced scalar, so
+    per-region arrays elsewhere use the static capacity `T`.
+    """
+    T = longest.shape[0]
+    t = jnp.arange(T, dtype=jnp.int32)
+    parent = region_parents(longest, twins)
+    is_root = parent == t
+    root, error = first_marked(parent, is_root)
+    counted = is_root & valid
+    index = jnp.cumsum(counted.astype(jnp.int32)) - 1
+    region = jnp.where(valid, index[root], T).astype(jnp.int32)
+    return Regions(region, root, jnp.sum(counted, dtype=jnp.int32), error)

@@ -1,0 +1,119 @@
+"""Vectorised readers for Triangle's `.node`, `.ele` and `.neigh` files.
+
+Files are read whole and parsed by NumPy in C (no Python loop over lines).
+Comments (`#` to the end of a line) are allowed anywhere; indices may start at
+0 or 1, as Triangle allows.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import numpy as np
+
+_COMMENT = re.compile(rb"#[^\n]*")
+
+
+def read_numbers(path: str) -> np.ndarray:
+    """All whitespace-separated numbers of a text file, comments removed, as float64."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as e:
+        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
+    text = _COMMENT.sub(b"", raw).decode("ascii", errors="replace")
+    tokens = text.split()
+    try:
+        return np.array(tokens, dtype=np.float64)
+    except ValueError:
+        bad = next(t for t in tokens if not _is_number(t))
+        raise ValueError(f"{path}: not a number: {bad!r}") from None
+
+
+def _is_number(tok: str) -> bool:
+    try:
+        float(tok)
+        return True
+    except ValueError:
+        return False
+
+
+def _table(path: str, nums: np.ndarray, count: int, cols: int, what: str) -> np.ndarray:
+    if count < 0 or cols <= 0 or nums.size < count * cols:
+        raise ValueError(
+            f"{path}: header announces {count} {what} of {cols} numbers each, "
+            f"but the file holds only {nums.size} numbers after the header"
+        )
+    if nums.size > count * cols:
+        raise ValueError(
+            f"{path}: {nums.size - count * cols} unexpected trailing numbers after {count} {what}"
+        )
+    return nums[: count * cols].reshape(count, cols)
+
+
+@dataclasses.dataclass(frozen=True)
+class NodeIds:
+    """How the `.node` file numbers its vertices."""
+
+    first: int
+    ids: np.ndarray  # (V,) int64, as written in the file
+    contiguous: bool
+    first_triangle: int = 0
+
+    def to_index(self, raw: np.ndarray, path: str) -> np.ndarray:
+        raw = raw.astype(np.int64)
+        if self.contiguous:
+            idx = raw - self.first
+            if idx.size and (idx.min() < 0 or idx.max() >= self.ids.size):
+                raise ValueError(f"{path}: vertex index out of range of the .node file")
+            return idx
+        order = np.argsort(self.ids)
+        pos = np.searchsorted(self.ids, raw, sorter=order)
+        pos = np.clip(pos, 0, self.ids.size - 1)
+        idx = order[pos]
+        if not (self.ids[idx] == raw).all():
+            raise ValueError(f"{path}: refers to vertices not in the .node file")
+        return idx
+
+
+def read_node(path: str) -> tuple[np.ndarray, NodeIds]:
+    """Read a `.node` file: returns `(points (V, 2) float64, ids)`."""
+    nums = read_numbers(path)
+    if nums.size < 4:
+        raise ValueError(f"{path}: missing header line '<#vertices> <dim> <#attributes> <#markers>'")
+    n, dim, nattr, nmark = (int(x) for x in nums[:4])
+    if dim != 2:
+        raise ValueError(f"{path}: dimension must be 2, got {dim}")
+    if n == 0:
+        raise ValueError(f"{path}: no vertices (points listed in a .poly file are not supported here)")
+    tab = _table(path, nums[4:], n, 3 + nattr + (1 if nmark else 0), "vertices")
+    ids = tab[:, 0].astype(np.int64)
+    first = int(ids[0])
+    contiguous = bool((ids == first + np.arange(n)).all())
+    return np.ascontiguousarray(tab[:, 1:3]), NodeIds(first, ids, contiguous, first)
+
+
+def read_ele(path: str, ids: NodeIds) -> np.ndarray:
+    """Read a `.ele` file of triangles: returns `(T, 3)` int64 vertex indices (0-based)."""
+    nums = read_numbers(path)
+    if nums.size < 3:
+        raise ValueError(f"{path}: missing header line '<#triangles> <nodes per triangle> <#attributes>'")
+    n, per, nattr = (int(x) for x in nums[:3])
+    if per not in (3, 6):
+        raise ValueError(f"{path}: nodes per triangle must be 3 or 6, got {per}")
+    tab = _table(path, nums[3:], n, 1 + per + nattr, "triangles")
+    return ids.to_index(tab[:, 1:4], path)
+
+
+def read_neigh(path: str, num_triangles: int, first: int) -> np.ndarray:
+    """Read a `.neigh` file: `(T, 3)` int64 neighbours (0-based, -1 on the boundary)."""
+    nums = read_numbers(path)
+    if nums.size < 2:
+        raise ValueError(f"{path}: missing header line '<#triangles> <#neighbors>'")
+    n, per = int(nums[0]), int(nums[1])
+    if n != num_triangles or per != 3:
+        raise ValueError(f"{path}: expected {num_triangles} triangles with 3 neighbours, got {n} x {per}")
+    tab = _table(path, nums[2:], n, 4, "triangles").astype(np.int64)
+    nb = tab[:, 1:]
+    return np.where(nb < 0, -1, nb - first)

@@ -1,0 +1,379 @@
+"""The `Triangulation` type: points, counter-clockwise triangles and half-edge twins.
+
+Half-edge `h = 3 t + j` runs from `triangles[t, j]` to `triangles[t, (j + 1) % 3]`.
+`twins[h]` is the opposite half-edge, or the sentinel `3 T` on the boundary (a
+positive out-of-range index, so gathers with `mode="fill"` and scatters drop it).
+
+Everything in this module runs on the host with NumPy: validation, orientation,
+twin construction (by sorting edge keys) and the Delaunay builders.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from typing import Literal
+
+import jax
+import numpy as np
+
+__all__ = ["Triangulation"]
+
+
+def _as_points(points) -> np.ndarray:
+    pts = np.asarray(points)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"points must have shape (V, 2), got {pts.shape}")
+    if not np.issubdtype(pts.dtype, np.floating):
+        if not np.issubdtype(pts.dtype, np.number):
+            raise ValueError(f"points must be numeric, got dtype {pts.dtype}")
+        pts = pts.astype(np.float64)
+    if pts.dtype not in (np.float32, np.float64):
+        pts = pts.astype(np.float64)
+    if pts.shape[0] < 3:
+        raise ValueError(f"need at least 3 points, got {pts.shape[0]}")
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        idx = np.flatnonzero(bad)
+        raise ValueError(
+            f"points contain non-finite coordinates (NaN or inf) at {idx.size} index(es), "
+            f"first: {idx[:5].tolist()}"
+        )
+    return np.ascontiguousarray(pts)
+
+
+def _check_not_collinear(pts: np.ndarray) -> None:
+    p = pts.astype(np.float64)
+    d = p - p[0]
+    far = int(np.argmax((d * d).sum(axis=1)))
+    if (d[far] == 0).all():
+        raise ValueError("all points coincide: cannot triangulate")
+    cross = d[:, 0] * d[far, 1] - d[:, 1] * d[far, 0]
+    scale = np.abs(d).max() ** 2
+    if np.abs(cross).max() <= 1e-14 * scale:
+        raise ValueError("all points are collinear: cannot triangulate")
+
+
+def _check_unique(pts: np.ndarray) -> None:
+    order = np.lexsort((pts[:, 1], pts[:, 0]))
+    s = pts[order]
+    same = (s[1:] == s[:-1]).all(axis=1)
+    if same.any():
+        k = int(np.flatnonzero(same)[0])
+        i, j = sorted((int(order[k]), int(order[k + 1])))
+        raise ValueError(
+            f"duplicate points: {int(same.sum())} repeated, first at indices {i} and {j} "
+            f"({s[k].tolist()})"
+        )
+
+
+def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    p = pts.astype(np.float64)
+    a, b, c = p[tris[:, 0]], p[tris[:, 1]], p[tris[:, 2]]
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+
+def _as_triangles(triangles, num_points: int) -> np.ndarray:
+    tris = np.asarray(triangles)
+    if tris.ndim != 2 or tris.shape[1] != 3:
+        raise ValueError(f"triangles must have shape (T, 3), got {tris.shape}")
+    if tris.shape[0] == 0:
+        raise ValueError("triangulation has no triangles")
+    if not np.issubdtype(tris.dtype, np.integer):
+        if np.issubdtype(tris.dtype, np.floating) and np.all(tris == np.round(tris)):
+            tris = tris.astype(np.int64)
+        else:
+            raise ValueError(f"triangles must hold integer vertex indices, got dtype {tris.dtype}")
+    lo, hi = int(tris.min()), int(tris.max())
+    if lo < 0 or hi >= num_points:
+        raise ValueError(
+            f"triangle vertex indices out of range: found [{lo}, {hi}], valid [0, {num_points - 1}]"
+        )
+    if num_points > np.iinfo(np.int32).max // 4:
+        raise ValueError("too many points for int32 indices")
+    tris = tris.astype(np.int32)
+    rep = (tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])
+    if rep.any():
+        t = int(np.flatnonzero(rep)[0])
+        raise ValueError(
+            f"degenerate triangles: {int(rep.sum())} repeat a vertex, first: triangle {t} = "
+            f"{tris[t].tolist()}"
+        )
+    return tris
+
+
+def _orient_ccw(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flip clockwise triangles; reject zero-area ones. Returns (triangles, flipped mask)."""
+    area2 = _signed_double_areas(pts, tris)
+    zero = area2 == 0
+    if zero.any():
+        t = int(np.flatnonzero(zero)[0])
+        raise ValueError(
+            f"degenerate triangles: {int(zero.sum())} have zero area (collinear vertices), "
+            f"first: triangle {t} = {tris[t].tolist()}"
+        )
+    cw = area2 < 0
+    if cw.any():
+        tris = tris.copy()
+        tris[cw, 1], tris[cw, 2] = tris[cw, 2].copy(), tris[cw, 1].copy()
+    return tris, cw
+
+
+def _half_edge_endpoints(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Origins and targets of all half-edges, shape (3T,), in half-edge order."""
+    return tris.reshape(-1), np.roll(tris, -1, axis=1).reshape(-1)
+
+
+def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
+    """Twin of every half-edge by sorting undirected edge keys (host, NumPy).
+
+    Returns `(3T,)` int32 with the sentinel `3T` on boundary half-edges. Raises
+    `ValueError` for an edge shared by more than two triangles, or shared by two
+    triangles in the same direction (overlapping or inconsistently oriented).
+    """
+    nh = 3 * tris.shape[0]
+    a, b = _half_edge_endpoints(tris)
+    a = a.astype(np.int64)
+    b = b.astype(np.int64)
+    key = np.minimum(a, b) * num_points + np.maximum(a, b)
+    order = np.argsort(key, kind="stable")
+    k = key[order]
+    same = k[1:] == k[:-1]
+    if (same[1:] & same[:-1]).any():
+        i = int(np.flatnonzero(same[1:] & same[:-1])[0])
+        h = int(order[i])
+        raise ValueError(
+            f"edge ({a[h]}, {b[h]}) is shared by more than two triangles "
+            f"(triangles {sorted(int(order[i + d]) // 3 for d in range(3))})"
+        )
+    twins = np.full(nh, nh, dtype=np.int32)
+    i = np.flatnonzero(same)
+    h1, h2 = order[i], order[i + 1]
+    bad = a[h1] == a[h2]
+    if bad.any():
+        j = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"triangles {int(h1[j]) // 3} and {int(h2[j]) // 3} share edge "
+            f"({a[h1[j]]}, {b[h1[j]]}) in the same direction: they overlap"
+        )
+    twins[h1] = h2
+    twins[h2] = h1
+    return twins
+
+
+def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np.ndarray:
+    """Twins from Triangle/Qhull-style neighbours (`neighbors[t, j]` is opposite vertex j).
+
+    `neighbors` refers to the triangles *before* orientation was fixed; `flipped`
+    marks the triangles whose vertices 1 and 2 were swapped. Raises `ValueError`
+    if the neighbours are inconsistent with the triangles.
+    """
+    T = tris.shape[0]
+    nb = np.asarray(neighbors)
+    if nb.shape != (T, 3):
+        raise ValueError(f"neighbors must have shape {(T, 3)}, got {nb.shape}")
+    nb = nb.astype(np.int64)
+    if flipped.any():
+        nb = nb.copy()
+        nb[flipped, 1], nb[flipped, 2] = nb[flipped, 2].copy(), nb[flipped, 1].copy()
+    if nb.max() >= T or nb.min() < -1:
+        raise ValueError("neighbor indices out of range")
+    a, b = _half_edge_endpoints(tris)
+    # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3
+    nbh = nb[:, [2, 0, 1]].reshape(-1)
+    nh = 3 * T
+    twins = np.full(nh, nh, dtype=np.int64)
+    inner = np.flatnonzero(nbh >= 0)
+    n = nbh[inner]
+    found = np.zeros(inner.size, dtype=bool)
+    for k in range(3):
+        cand = 3 * n + k
+        ok = (a[cand] == b[inner]) & (b[cand] == a[inner])
+        twins[inner[ok]] = cand[ok]
+        found |= ok
+    if not found.all():
+        h = int(inner[np.flatnonzero(~found)[0]])
+        raise ValueError(
+            f"neighbors are inconsistent with triangles: triangle {h // 3} claims neighbour "
+            f"{int(nbh[h])} across edge ({a[h]}, {b[h]}), which does not contain it"
+        )
+    tw = twins.astype(np.int32)
+    inner_tw = tw[inner]
+    if not (tw[inner_tw] == inner).all():
+        raise ValueError("neighbors are not symmetric")
+    return tw
+
+
+def _check_manifold_vertices(tris: np.ndarray, twins: np.ndarray, num_points: int) -> None:
+    nh = twins.shape[0]
+    origins = tris.reshape(-1)
+    count = np.bincount(origins[twins == nh], minlength=num_points)
+    if count.max(initial=0) > 1:
+        v = int(np.argmax(count))
+        raise ValueError(
+            f"vertex {v} joins {int(count[v])} separate fans of triangles (non-manifold vertex); "
+            "split it into distinct vertices"
+        )
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Triangulation:
+    """A 2-D triangulation as flat arrays; a JAX pytree (all fields are leaves).
+
+    Fields:
+
+    - `points`: `(V, 2)` float32 or float64, the vertex coordinates.
+    - `triangles`: `(T, 3)` int32, counter-clockwise vertex indices.
+    - `twins`: `(3T,)` int32, the opposite of half-edge `h = 3t + j`, or the
+      sentinel `3T` for a boundary half-edge.
+    - `valid`: `(T,)` bool, False for padding triangles (see `pad`).
+
+    Build one with `from_points`, `from_arrays` or `from_triangle_files`; the
+    constructors validate the input and raise `ValueError` naming the problem.
+    Construct the dataclass directly only with arrays that already satisfy the
+    invariants above (e.g. inside `jax.jit`, where it is an ordinary pytree).
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    twins: np.ndarray
+    valid: np.ndarray
+
+    # -- shape facts -------------------------------------------------------
+    @property
+    def num_points(self) -> int:
+        return int(self.points.shape[0])
+
+    @property
+    def num_triangles(self) -> int:
+        """Number of triangle slots (including padding)."""
+        return int(self.triangles.shape[0])
+
+    # -- builders ----------------------------------------------------------
+    @classmethod
+    def from_arrays(cls, points, triangles, neighbors=None) -> "Triangulation":
+        """Build from arrays the user already has.
+
+        **Arguments:**
+
+        - `points`: `(V, 2)` array-like of floats (float32 kept, other types become float64).
+        - `triangles`: `(T, 3)` array-like of vertex indices, any orientation
+          (clockwise triangles are flipped).
+        - `neighbors`: optional `(T, 3)` neighbour triangles, `neighbors[t, j]`
+          opposite vertex `j`, `-1` on the boundary (Triangle's `.neigh` and
+          `scipy.spatial.Delaunay.neighbors` use this convention). Without it
+          twins are found by sorting edge keys.
+
+        Raises `ValueError` for non-finite coordinates, fewer than 3 points,
+        indices out of range, repeated or collinear triangle vertices, an edge
+        shared by more than two triangles, overlapping triangles, inconsistent
+        neighbours and non-manifold vertices.
+        """
+        pts = _as_points(points)
+        tris = _as_triangles(triangles, pts.shape[0])
+        tris, flipped = _orient_ccw(pts, tris)
+        if neighbors is None:
+            twins = build_twins(tris, pts.shape[0])
+        else:
+            twins = twins_from_neighbors(tris, neighbors, flipped)
+        _check_manifold_vertices(tris, twins, pts.shape[0])
+        return cls(pts, tris, twins, np.ones(tris.shape[0], dtype=bool))
+
+    @classmethod
+    def from_points(
+        cls, points, method: Literal["triangle", "scipy"] = "triangle"
+    ) -> "Triangulation":
+        """Delaunay triangulation of a point set.
+
+        **Arguments:**
+
+        - `points`: `(V, 2)` array-like, finite, pairwise distinct, not all collinear.
+        - `method`: `"triangle"` (Shewchuk's Triangle; fast; free for
+          non-commercial use only) or `"scipy"` (`scipy.spatial.Delaunay`,
+          Qhull; slower, BSD licensed).
+
+        The output vertices are the input points in input order.
+        """
+        pts = _as_points(points)
+        _check_unique(pts)
+        _check_not_collinear(pts)
+        p64 = pts.astype(np.float64)
+        if method == "triangle":
+            import triangle as tr
+
+            out = tr.triangulate({"vertices": p64}, "n")
+            if out["vertices"].shape[0] != pts.shape[0]:
+                raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
+            tris, nb = out["triangles"], out["neighbors"]
+        elif method == "scipy":
+            from scipy.spatial import Delaunay
+
+            d = Delaunay(p64)
+            tris, nb = d.simplices, d.neighbors
+            used = np.zeros(pts.shape[0], dtype=bool)
+            used[tris.reshape(-1)] = True
+            if not used.all():
+                raise ValueError(
+                    f"Qhull left {int((~used).sum())} point(s) out of the triangulation "
+                    "(nearly coincident points?)"
+                )
+        else:
+            raise ValueError(f"unknown triangulation method {method!r}; use 'triangle' or 'scipy'")
+        return cls.from_arrays(pts, tris, nb)
+
+    @classmethod
+    def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
+        """Read Triangle's `.node` and `.ele` files (and `.neigh` if given).
+
+        `node` may be the path of the `.node` file or its basename; when `ele`
+        is None, the `.ele` beside it is used (and `.neigh` too, if present).
+        """
+        from ._triangle_io import read_ele, read_neigh, read_node
+
+        node = os.fspath(node)
+        base = node[: -len(".node")] if node.endswith(".node") else node
+        node_path = base + ".node"
+        if ele is None:
+            ele = base + ".ele"
+            if neigh is None and os.path.exists(base + ".neigh"):
+                neigh = base + ".neigh"
+        pts, ids = read_node(node_path)
+        tris = read_ele(os.fspath(ele), ids)
+        nb = None if neigh is None else read_neigh(os.fspath(neigh), tris.shape[0], ids.first_triangle)
+        return cls.from_arrays(pts, tris, nb)
+
+    # -- padding -----------------------------------------------------------
+    def pad(self, num_triangles: int, num_points: int | None = None) -> "Triangulation":
+        """Pad to `num_triangles` slots (and `num_points` points) for shape bucketing.
+
+        Padding triangles are `(0, 0, 0)` with boundary twins and `valid=False`;
+        every kernel ignores them. Padding points are copies of point 0.
+        Half-edge ids of real triangles are unchanged, but the boundary sentinel
+        becomes `3 * num_triangles`.
+        """
+        T = self.num_triangles
+        V = self.num_points
+        nV = V if num_points is None else int(num_points)
+        if num_triangles < T or nV < V:
+            raise ValueError("cannot pad to a smaller size")
+        pts = np.asarray(self.points)
+        tris = np.asarray(self.triangles)
+        tw = np.asarray(self.twins).copy()
+        nh_new = 3 * num_triangles
+        tw[tw == 3 * T] = nh_new
+        tw = np.concatenate([tw, np.full(3 * (num_triangles - T), nh_new, dtype=np.int32)])
+        tris = np.concatenate([tris, np.zeros((num_triangles - T, 3), dtype=np.int32)])
+        pts = np.concatenate([pts, np.repeat(pts[:1], nV - V, axis=0)])
+        valid = np.concatenate([np.asarray(self.valid), np.zeros(num_triangles - T, dtype=bool)])
+        return Triangulation(pts, tris, tw.astype(np.int32), valid)
+
+    def area(self) -> float:
+        """Total area of the valid triangles (host, float64)."""
+        tris = np.asarray(self.triangles)[np.asarray(self.valid)]
+        return float(_signed_double_areas(np.asarray(self.points), tris).sum() / 2)
+
+
+def bucket_size(n: int, minimum: int = 64) -> int:
+    """Smallest power of two >= max(n, minimum): pad to this to avoid recompiling."""
+    return max(minimum, 1 << max(0, int(n - 1).bit_length()))
