@@ -228,6 +228,10 @@ class Triangulation:
     - `twins`: `(3T,)` int32, the opposite of half-edge `h = 3t + j`, or the
       sentinel `3T` for a boundary half-edge.
     - `valid`: `(T,)` bool, False for padding triangles (see `pad`).
+    - `constrained`: `(3T,)` bool, True for half-edges on a PSLG segment (a
+      domain boundary or interface that polygons must not cross). Labels and
+      regions treat them like boundary edges (see `region_twins`); the walk
+      around vertices still crosses them.
 
     Build one with `from_points`, `from_arrays` or `from_triangle_files`; the
     constructors validate the input and raise `ValueError` naming the problem.
@@ -239,6 +243,7 @@ class Triangulation:
     triangles: np.ndarray
     twins: np.ndarray
     valid: np.ndarray
+    constrained: np.ndarray
 
     # -- shape facts -------------------------------------------------------
     @property
@@ -278,7 +283,8 @@ class Triangulation:
         else:
             twins = twins_from_neighbors(tris, neighbors, flipped)
         _check_manifold_vertices(tris, twins, pts.shape[0])
-        return cls(pts, tris, twins, np.ones(tris.shape[0], dtype=bool))
+        T = tris.shape[0]
+        return cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
 
     @classmethod
     def from_points(
@@ -366,7 +372,36 @@ class Triangulation:
         tris = np.concatenate([tris, np.zeros((num_triangles - T, 3), dtype=np.int32)])
         pts = np.concatenate([pts, np.repeat(pts[:1], nV - V, axis=0)])
         valid = np.concatenate([np.asarray(self.valid), np.zeros(num_triangles - T, dtype=bool)])
-        return Triangulation(pts, tris, tw.astype(np.int32), valid)
+        con = np.concatenate([np.asarray(self.constrained), np.zeros(3 * (num_triangles - T), dtype=bool)])
+        return Triangulation(pts, tris, tw.astype(np.int32), valid, con)
+
+    def with_constraints(self, segments) -> "Triangulation":
+        """Mark the edges listed in `segments` (`(S, 2)` vertex pairs) as constrained.
+
+        Raises `ValueError` if a segment is not an edge of the triangulation.
+        """
+        seg = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
+        V = self.num_points
+        a, b = _half_edge_endpoints(np.asarray(self.triangles))
+        key = np.minimum(a, b).astype(np.int64) * V + np.maximum(a, b)
+        skey = np.minimum(seg[:, 0], seg[:, 1]) * V + np.maximum(seg[:, 0], seg[:, 1])
+        missing = ~np.isin(skey, key)
+        if missing.any():
+            i = int(np.flatnonzero(missing)[0])
+            raise ValueError(f"segment {seg[i].tolist()} is not an edge of the triangulation")
+        con = np.asarray(self.constrained) | np.isin(key, skey)
+        return dataclasses.replace(self, constrained=con)
+
+    def region_twins(self) -> np.ndarray:
+        """Twins with constrained half-edges cut (set to the boundary sentinel).
+
+        Pass these to `edge_labels` and `find_regions` so that regions never
+        cross a constrained edge; use `twins` for walks around vertices.
+        """
+        tw = np.asarray(self.twins)
+        if not np.asarray(self.constrained).any():
+            return tw
+        return np.where(self.constrained, tw.shape[0], tw).astype(np.int32)
 
     def area(self) -> float:
         """Total area of the valid triangles (host, float64)."""
