@@ -45,3 +45,20 @@ __all__ = [
     "RegionAnalysis",
     "analyze",
 ]
+
+from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, walk_successors
+from ._repair import RepairResult, find_tips, repair_barriers
+from ._mesh import MeshError, PolygonMesh, mesh
+
+__all__ += [
+    "MULTIPLE_CYCLES",
+    "PolygonWalk",
+    "polygon_walk",
+    "walk_successors",
+    "RepairResult",
+    "find_tips",
+    "repair_barriers",
+    "MeshError",
+    "PolygonMesh",
+    "mesh",
+]

@@ -1,0 +1,244 @@
+"""The polygon mesh: phases 2-5 end to end, and the `PolygonMesh` result.
+
+triangulation → labels → regions → repair (host) → boundary walk → polygons.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Iterator
+
+import jax.numpy as jnp
+import numpy as np
+
+from ._boundary import polygon_walk
+from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
+from ._pointer_jumping import first_marked
+from ._reductions import region_vertex_counts
+from ._regions import find_regions, region_parents
+from ._repair import Criterion, repair_barriers, split_pinches
+from ._triangulation import Triangulation, _signed_double_areas
+
+__all__ = ["PolygonMesh", "mesh", "MeshError"]
+
+
+class MeshError(RuntimeError):
+    """A kernel reported an error code (the triangulation arrays are corrupt)."""
+
+
+def _check(code, what: str) -> None:
+    if int(code) != 0:
+        raise MeshError(f"{what} failed with error code {int(code)}: corrupt triangulation arrays?")
+
+
+@dataclasses.dataclass(frozen=True)
+class PolygonMesh:
+    """A polygon mesh made of terminal-edge regions (NumPy arrays).
+
+    - `points`: `(V, 2)` float, the triangulation's vertices (input order).
+    - `offsets`: `(P + 1,)` int64 and `vertices`: `(N,)` int32: polygon `i`
+      is `vertices[offsets[i]:offsets[i + 1]]`, counter-clockwise.
+    - `half_edges`: `(N,)` int32, the triangulation half-edge that each
+      polygon edge is (from `vertices[k]` to the next vertex).
+    - `polygon_of_triangle`: `(T,)` int32, polygon of every triangle.
+    - `region_of_triangle`: `(T,)` int32, terminal-edge region (before repair).
+    - `labels`: `(3T,)` int8 `EdgeLabel` of every half-edge (before repair).
+    - `frontier`: `(3T,)` bool, polygon borders after repair.
+    - `tips`: `(K,)` int32 barrier-edge tips found in the regions.
+    - `tips_per_polygon`: `(P,)` int32, tips repaired inside each polygon.
+    - `repair`: the criterion used; `num_regions`: terminal-edge regions.
+    - `timings`: seconds per phase.
+
+    With `repair="none"` the polygons are the regions and may be non-simple;
+    otherwise every polygon is simple.
+    """
+
+    points: np.ndarray
+    offsets: np.ndarray
+    vertices: np.ndarray
+    half_edges: np.ndarray
+    polygon_of_triangle: np.ndarray
+    region_of_triangle: np.ndarray
+    labels: np.ndarray
+    frontier: np.ndarray
+    tips: np.ndarray
+    tips_per_polygon: np.ndarray
+    repair: str
+    num_regions: int
+    triangulation: Triangulation
+    timings: dict = dataclasses.field(default_factory=dict, compare=False)
+
+    @property
+    def num_polygons(self) -> int:
+        return int(self.offsets.shape[0] - 1)
+
+    @property
+    def num_tips(self) -> int:
+        return int(self.tips.shape[0])
+
+    @property
+    def sizes(self) -> np.ndarray:
+        """Number of vertices (= edges) of every polygon, `(P,)` int64."""
+        return np.diff(self.offsets)
+
+    def polygon(self, i: int) -> np.ndarray:
+        """Vertex ids of polygon `i`, counter-clockwise."""
+        return self.vertices[self.offsets[i] : self.offsets[i + 1]]
+
+    def __iter__(self) -> Iterator[np.ndarray]:
+        for i in range(self.num_polygons):
+            yield self.polygon(i)
+
+    def __len__(self) -> int:
+        return self.num_polygons
+
+    def areas(self) -> np.ndarray:
+        """Shoelace area of every polygon from its vertex list, `(P,)` float64."""
+        p = self.points.astype(np.float64)[self.vertices]
+        nxt = np.arange(self.vertices.size) + 1
+        ends = self.offsets[1:] - 1
+        nxt[ends] = self.offsets[:-1]
+        q = p[nxt]
+        cross = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
+        return 0.5 * np.add.reduceat(cross, self.offsets[:-1]) if self.vertices.size else np.zeros(0)
+
+    def counts(self) -> dict:
+        """The mesh's headline numbers (the paper's Table 1 columns)."""
+        tri = self.triangulation
+        return {
+            "vertices": tri.num_points,
+            "triangles": int(np.asarray(tri.valid).sum()),
+            "terminal_edge_regions": self.num_regions,
+            "barrier_edge_tips": self.num_tips,
+            "polygons": self.num_polygons,
+            "repair": self.repair,
+        }
+
+
+def _compact_roots(parent_root: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Number groups by their root triangle ids: root `r` -> rank of `r` among roots."""
+    T = parent_root.shape[0]
+    is_root = (parent_root == np.arange(T)) & valid
+    rank = np.cumsum(is_root) - 1
+    return np.where(valid, rank[parent_root], T).astype(np.int32)
+
+
+def _pinches(walk_vertices, walk_half_edges, offsets, bad_polygons) -> list[tuple[int, int]]:
+    out = []
+    for p in bad_polygons:
+        vs = walk_vertices[offsets[p] : offsets[p + 1]]
+        hs = walk_half_edges[offsets[p] : offsets[p + 1]]
+        seen = {}
+        for v, h in zip(vs.tolist(), hs.tolist()):
+            if v in seen:
+                out.append((seen[v], h))
+                break
+            seen[v] = h
+    return out
+
+
+def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle") -> PolygonMesh:
+    """Polygon mesh of terminal-edge regions, repaired into simple polygons.
+
+    **Arguments:**
+
+    - `data`: a `Triangulation`, or `(V, 2)` points to Delaunay-triangulate.
+    - `repair`: `"max-area"` (the paper's criterion, default), `"middle"`
+      (the Polylla C++ criterion) or `"none"` (keep non-simple regions).
+    - `triangulator`: `"triangle"` or `"scipy"`, for point input.
+
+    **Returns:** a `PolygonMesh`. Not jittable (it runs jitted stages and a
+    host repair step).
+    """
+    if repair not in ("max-area", "middle", "none"):
+        raise ValueError(f"unknown repair criterion {repair!r}; use 'max-area', 'middle' or 'none'")
+    times = {}
+    t0 = time.perf_counter()
+    tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
+    times["triangulate"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    pts = jnp.asarray(tri.points)
+    tris = jnp.asarray(tri.triangles)
+    twins = jnp.asarray(tri.twins)
+    cut = jnp.asarray(tri.region_twins())
+    valid_np = np.asarray(tri.valid)
+    longest = longest_edges(pts, tris)
+    labels = edge_labels(longest, cut)
+    reg = find_regions(longest, cut, jnp.asarray(valid_np))
+    parent = region_parents(longest, cut)
+    _check(reg.error, "region pointer jumping")
+    labels_np = np.asarray(labels)
+    region_np = np.asarray(reg.region)
+    parent_np = np.asarray(parent)
+    times["labels_regions"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    tris_np = np.asarray(tri.triangles)
+    twins_np = np.asarray(tri.twins)
+    frontier = np.asarray(is_frontier(labels_np))
+    area = _signed_double_areas(np.asarray(tri.points), tris_np) / 2
+    rr = repair_barriers(tris_np, twins_np, frontier, valid_np, parent_np, area, repair)
+    new_parent = rr.parent
+    final = frontier.copy()
+    nh = twins_np.shape[0]
+
+    def mark(cuts):
+        final[cuts] = True
+        tw = twins_np[cuts]
+        final[tw[tw < nh]] = True
+
+    mark(rr.cut_half_edges)
+    times["repair"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    while True:
+        if rr.cut_half_edges.size or repair == "none":
+            roots, err = first_marked(jnp.asarray(new_parent, jnp.int32),
+                                      jnp.asarray(new_parent == np.arange(new_parent.size)))
+            _check(err, "polygon roots")
+            poly = _compact_roots(np.asarray(roots), valid_np)
+        else:
+            poly = region_np
+        final_j = jnp.asarray(final)
+        walk = polygon_walk(tris, twins, final_j, jnp.asarray(poly))
+        _check(walk.error, "boundary walk")
+        P = int(valid_np.any() and poly[valid_np].max() + 1)
+        offsets = np.asarray(walk.offsets)[: P + 1].astype(np.int64)
+        size = int(walk.size)
+        wv = np.asarray(walk.vertices)[:size]
+        wh = np.asarray(walk.half_edges)[:size]
+        if repair == "none":
+            break
+        final_labels = jnp.where(final_j, jnp.int8(EdgeLabel.FRONTIER), labels)
+        nv, err = region_vertex_counts(pts, tris, twins, final_labels, jnp.asarray(poly))
+        _check(err, "vertex counts")
+        bad = np.flatnonzero(np.asarray(nv)[:P] < np.diff(offsets))
+        if bad.size == 0:
+            break
+        t1 = time.perf_counter()
+        cuts = split_pinches(_pinches(wv, wh, offsets, bad), tris_np, twins_np, final, new_parent)
+        mark(cuts)
+        rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
+        times["repair"] += time.perf_counter() - t1
+    times["boundary"] = time.perf_counter() - t0
+
+    tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)
+    return PolygonMesh(
+        points=np.asarray(tri.points),
+        offsets=offsets,
+        vertices=wv,
+        half_edges=wh,
+        polygon_of_triangle=poly,
+        region_of_triangle=region_np,
+        labels=labels_np,
+        frontier=final,
+        tips=rr.tips,
+        tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32) if repair != "none"
+        else np.bincount(tip_poly, minlength=P).astype(np.int32),
+        repair=repair,
+        num_regions=int(reg.num_regions),
+        triangulation=tri,
+        timings=times,
+    )

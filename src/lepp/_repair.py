@@ -1,0 +1,298 @@
+"""Repair of non-simple polygons (paper, Section 3.3), on the host with NumPy.
+
+A terminal-edge region is a tree of triangles: every triangle but the root
+points to its parent across its longest edge (`region_parents`), and those
+links are exactly the region's non-frontier edges. Turning a non-frontier
+edge into a frontier edge cuts one link and splits the polygon in two; the
+area of the part cut off is the child's *subtree area*.
+
+Barrier-edge tips are vertices with exactly one incident frontier edge. At a
+tip, the candidate edges are the internal edges incident to it, taken
+clockwise from the barrier edge. Criteria:
+
+- `"max-area"` (the paper, Definitions 3.1-3.2): with `A` the polygon's area
+  and `b` its number of tips, `A_opt = A / (b + 1)`; walk the candidates
+  computing `dA = |min(A1, A2) - A_opt|` and take the last one before `dA`
+  stops decreasing.
+- `"middle"` (the Polylla C++ code): the middle candidate, index `m // 2`
+  of `m` candidates.
+
+Every round takes one tip per polygon that still has tips, for all such
+polygons at once, so the cost is (rounds) x (vectorised work over tips), with
+rounds = the largest number of tips in one polygon.
+
+Other non-simple polygons touch themselves at a single vertex (a *pinch*)
+without a barrier edge. They are split by cutting the first tree link on the
+path between the two fans that meet at the pinch, which separates them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+import numpy as np
+
+__all__ = ["RepairResult", "find_tips", "repair_barriers", "split_pinches", "tree_roots", "subtree_areas"]
+
+Criterion = Literal["max-area", "middle", "none"]
+
+
+def _next(h):
+    return h - h % 3 + (h + 1) % 3
+
+
+def _prev(h):
+    return h - h % 3 + (h + 2) % 3
+
+
+def frontier_edge_counts(triangles, twins, frontier, valid) -> np.ndarray:
+    """Number of frontier *edges* incident to every vertex, `(V,)` int64 (V = max id + 1)."""
+    nh = twins.shape[0]
+    h = np.arange(nh)
+    live = frontier & np.repeat(valid, 3)
+    once = live & ((twins >= nh) | (h < twins))
+    origin = triangles.reshape(-1)
+    target = origin[_next(h)]
+    V = int(triangles.max()) + 1
+    return np.bincount(origin[once], minlength=V) + np.bincount(target[once], minlength=V)
+
+
+def find_tips(triangles, twins, frontier, valid) -> tuple[np.ndarray, np.ndarray]:
+    """Barrier-edge tips and the barrier half-edge leaving each.
+
+    **Returns:** `(tips, barrier)`: `(K,)` int32 vertex ids (sorted) and `(K,)`
+    int64 half-edges `tip -> other end`. A tip is a vertex with exactly one
+    incident frontier edge (DESIGN.md); this includes tips met at the very
+    start of a polygon's walk, which the C++ reference misses.
+    """
+    cnt = frontier_edge_counts(triangles, twins, frontier, valid)
+    nh = twins.shape[0]
+    origin = triangles.reshape(-1)
+    live = frontier & np.repeat(valid, 3)
+    cand = np.flatnonzero(live & (cnt[origin] == 1))
+    tips = origin[cand]
+    order = np.argsort(tips, kind="stable")
+    tips, cand = tips[order], cand[order]
+    if np.any(twins[cand] >= nh):
+        raise AssertionError("a boundary vertex cannot have a single frontier edge")
+    return tips.astype(np.int32), cand
+
+
+def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """Root of each of `nodes` in the forest `parent` (a root is its own parent)."""
+    r = nodes.copy()
+    while True:
+        p = parent[r]
+        if np.array_equal(p, r):
+            return r
+        r = p
+
+
+def _depths(parent: np.ndarray) -> np.ndarray:
+    """Depth of every node (links to its root) by pointer doubling."""
+    n = parent.shape[0]
+    node = np.arange(n)
+    anc = parent.copy()
+    depth = (anc != node).astype(np.int64)
+    while True:
+        moving = anc[anc] != anc
+        if not moving.any():
+            return depth
+        depth = depth + np.where(moving, depth[anc], 0)
+        anc = np.where(moving, anc[anc], anc)
+
+
+def subtree_areas(parent: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    """Sum of `weight` over each node's subtree in the forest `parent`, `(n,)` float64."""
+    n = parent.shape[0]
+    depth = _depths(parent)
+    sub = weight.astype(np.float64).copy()
+    order = np.argsort(-depth, kind="stable")
+    bounds = np.flatnonzero(np.diff(depth[order])) + 1
+    for chunk in np.split(order, bounds):
+        if depth[chunk[0]] == 0:
+            break
+        sub += np.bincount(parent[chunk], weights=sub[chunk], minlength=n)
+    return sub
+
+
+@dataclasses.dataclass(frozen=True)
+class TipFans:
+    """Candidate split edges around each tip, clockwise from its barrier edge.
+
+    - `half_edges`: `(K, D)` int64 out-half-edges of the tip (`-1` padding).
+    - `child`: `(K, D)` int64, the triangle on the far side of the tree link
+      that each candidate edge is (its subtree is what the cut removes).
+    - `count`: `(K,)` int64 number of candidates `m` per tip.
+    """
+
+    half_edges: np.ndarray
+    child: np.ndarray
+    count: np.ndarray
+
+
+def tip_fans(twins: np.ndarray, parent: np.ndarray, barrier: np.ndarray) -> TipFans:
+    """Clockwise candidate edges around every tip (`rot^-1(x) = next(twin(x))`)."""
+    K = barrier.shape[0]
+    cols = []
+    x = barrier.copy()
+    active = np.ones(K, dtype=bool)
+    while True:
+        x = np.where(active, _next(twins[np.where(active, x, 0)]), -1)
+        active &= x != barrier
+        if not active.any():
+            break
+        cols.append(np.where(active, x, -1))
+    he = np.stack(cols, axis=1) if cols else np.full((K, 1), -1)
+    ok = he >= 0
+    t_here = np.where(ok, he // 3, 0)
+    t_next = np.where(ok, twins[np.where(ok, he, 0)] // 3, 0)
+    child = np.where(parent[t_here] == t_next, t_here, t_next)
+    child = np.where(ok, child, -1)
+    return TipFans(he, child, ok.sum(axis=1))
+
+
+def choose_split(fans: TipFans, rows: np.ndarray, sub: np.ndarray, area: np.ndarray,
+                 tips_in_polygon: np.ndarray, criterion: Criterion) -> np.ndarray:
+    """Column of the chosen candidate for each tip in `rows`.
+
+    `area` and `tips_in_polygon` are the current polygon area `A` and tip
+    count `b` of each row's polygon.
+    """
+    m = fans.count[rows]
+    if criterion == "middle":
+        return m // 2
+    child = fans.child[rows]
+    ok = child >= 0
+    s = np.where(ok, sub[np.where(ok, child, 0)], 0.0)
+    a = area[:, None]
+    opt = a / (tips_in_polygon[:, None] + 1.0)
+    delta = np.abs(np.minimum(s, a - s) - opt)
+    # first i where delta stops decreasing: delta[i + 1] >= delta[i]
+    stops = np.zeros_like(ok)
+    stops[:, :-1] = (delta[:, 1:] >= delta[:, :-1]) & ok[:, 1:]
+    stops |= ~np.concatenate([ok[:, 1:], np.zeros((ok.shape[0], 1), bool)], axis=1)  # last candidate
+    return np.argmax(stops, axis=1)
+
+
+def delta_areas(fans: TipFans, row: int, sub: np.ndarray, area: float, b: int) -> np.ndarray:
+    """`dA` of every candidate of one tip (for inspection and tests)."""
+    m = int(fans.count[row])
+    s = sub[fans.child[row, :m]]
+    return np.abs(np.minimum(s, area - s) - area / (b + 1))
+
+
+@dataclasses.dataclass(frozen=True)
+class RepairResult:
+    """What the barrier repair did.
+
+    - `parent`: `(T,)` int64 tree links after the cuts (a cut child is its own root).
+    - `cut_half_edges`: `(C,)` int64, one half-edge of every edge turned frontier.
+    - `tips`: `(K,)` int32 barrier-edge tips found before repair.
+    - `barrier`: `(K,)` int64 barrier half-edge leaving each tip.
+    """
+
+    parent: np.ndarray
+    cut_half_edges: np.ndarray
+    tips: np.ndarray
+    barrier: np.ndarray
+
+
+def repair_barriers(triangles, twins, frontier, valid, parent, tri_area,
+                    criterion: Criterion = "max-area") -> RepairResult:
+    """Split every polygon with barrier-edge tips until none remains.
+
+    **Arguments:** NumPy arrays: `triangles` `(T, 3)`, `twins` `(3T,)` (real
+    twins), `frontier` `(3T,)` bool, `valid` `(T,)` bool, `parent` `(T,)` tree
+    links from `region_parents`, `tri_area` `(T,)` float triangle areas;
+    `criterion` as in the module docs (`"none"` finds tips and cuts nothing).
+    """
+    if criterion not in ("max-area", "middle", "none"):
+        raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
+    parent = np.asarray(parent).astype(np.int64).copy()
+    tips, barrier = find_tips(triangles, twins, frontier, valid)
+    if criterion == "none" or tips.size == 0:
+        return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
+    fans = tip_fans(twins, parent, barrier)
+    sub = subtree_areas(parent, tri_area)
+    cnt = frontier_edge_counts(triangles, twins, frontier, valid)
+    origin = triangles.reshape(-1)
+    tip_tri = barrier // 3
+    cuts = []
+    open_ = np.ones(tips.size, dtype=bool)
+    while open_.any():
+        rows = np.flatnonzero(open_)
+        root = tree_roots(parent, tip_tri[rows])
+        uroot, first, b = np.unique(root, return_index=True, return_counts=True)
+        rows = rows[first]  # one tip per polygon this round
+        col = choose_split(fans, rows, sub, sub[uroot], b, criterion)
+        he = fans.half_edges[rows, col]
+        child = fans.child[rows, col]
+        s = sub[child]
+        # cut: the child's subtree becomes its own polygon
+        up = parent[child]
+        parent[child] = child
+        cur, val = up, s
+        while cur.size:
+            np.subtract.at(sub, cur, val)
+            nxt = parent[cur]
+            keep = nxt != cur
+            cur, val = nxt[keep], val[keep]
+        cuts.append(he)
+        np.add.at(cnt, origin[he], 1)
+        np.add.at(cnt, origin[_next(he)], 1)
+        open_ &= cnt[tips] == 1
+    return RepairResult(parent, np.concatenate(cuts), tips, barrier)
+
+
+def split_pinches(pinches, triangles, twins, frontier, parent) -> np.ndarray:
+    """Cut the tree so that no polygon touches itself at a vertex.
+
+    **Arguments:** `pinches`: list of `(h1, h2)` pairs of frontier half-edges
+    leaving the same vertex in the same polygon (two fans meeting there);
+    `parent` is modified in place. **Returns:** `(C,)` int64 half-edges cut.
+    """
+    nh = twins.shape[0]
+    cuts = []
+    for h1, h2 in pinches:
+        fan = set()
+        x = int(h1)
+        while True:  # counter-clockwise through the fan that starts at h1
+            fan.add(x // 3)
+            y = int(twins[_prev(x)]) if twins[_prev(x)] < nh else -1
+            if y < 0 or frontier[_prev(x)]:
+                break
+            x = y
+        path1 = _ancestors(parent, int(h1) // 3)
+        path2 = _ancestors(parent, int(h2) // 3)
+        common = set(path1) & set(path2)
+        up = [t for t in path1 if t not in common]
+        lca = next(t for t in path1 if t in common)
+        down = [t for t in path2 if t not in common][::-1]
+        path = up + [lca] + down
+        for a, b in zip(path, path[1:]):
+            if a in fan and b not in fan:
+                child = a if parent[a] == b else b
+                cuts.append(_shared_half_edge(triangles, child, int(parent[child])))
+                parent[child] = child
+                break
+        else:
+            raise AssertionError("pinch fans are not separated by a tree link")
+    return np.array(cuts, dtype=np.int64)
+
+
+def _ancestors(parent, t):
+    out = [t]
+    while parent[t] != t:
+        t = int(parent[t])
+        out.append(t)
+    return out
+
+
+def _shared_half_edge(triangles, t, s) -> int:
+    a = set(triangles[s].tolist())
+    for j in range(3):
+        if triangles[t, j] in a and triangles[t, (j + 1) % 3] in a:
+            return 3 * t + j
+    raise AssertionError("triangles are not adjacent")
