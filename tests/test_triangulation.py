@@ -1,0 +1,431 @@
+"""Triangulation builders, validation and padding (host code, no kernels except via `analyze`)."""
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull, Delaunay
+
+import lepp
+import triangulations as tg
+
+
+def check_valid(tri: lepp.Triangulation, points=None):
+    """Independent checks of the Triangulation invariants (CCW, twins an involution, dtypes)."""
+    pts = np.asarray(tri.points)
+    tris = np.asarray(tri.triangles)
+    tw = np.asarray(tri.twins)
+    T = tris.shape[0]
+    assert tris.dtype == np.int32 and tw.dtype == np.int32
+    assert tw.shape == (3 * T,) and tri.valid.shape == (T,) and tri.constrained.shape == (3 * T,)
+    if points is not None:
+        np.testing.assert_array_equal(pts, points)
+    assert (tg.signed_areas(pts, tris) > 0).all(), "triangles must be counter-clockwise"
+    origin = tris.reshape(-1)
+    target = np.roll(tris, -1, axis=1).reshape(-1)
+    inner = np.flatnonzero(tw < 3 * T)
+    assert ((tw == 3 * T) | (tw < 3 * T)).all()
+    np.testing.assert_array_equal(tw[tw[inner]], inner)
+    np.testing.assert_array_equal(origin[tw[inner]], target[inner])
+    np.testing.assert_array_equal(target[tw[inner]], origin[inner])
+    # every undirected edge seen once (boundary) or twice (interior)
+    key = np.minimum(origin, target).astype(np.int64) * len(pts) + np.maximum(origin, target)
+    _, counts = np.unique(key, return_counts=True)
+    assert counts.max() <= 2
+    assert (counts == 1).sum() == (tw == 3 * T).sum()
+
+
+def tri_set(triangles):
+    """Triangles as a set of vertex frozensets (order- and orientation-free)."""
+    return {frozenset(t) for t in np.asarray(triangles).tolist()}
+
+
+# --- from_points ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("n", [3, 10, 200])
+def test_from_points_triangle_and_scipy_agree(n):
+    pts = np.random.default_rng(n).random((n, 2))
+    a = lepp.Triangulation.from_points(pts, method="triangle")
+    b = lepp.Triangulation.from_points(pts, method="scipy")
+    check_valid(a, pts)
+    check_valid(b, pts)
+    hull = len(ConvexHull(pts).vertices)
+    # Euler: a triangulation of V points with h on the hull has 2V - h - 2 triangles
+    assert a.num_triangles == b.num_triangles == 2 * n - hull - 2
+    # points in general position: the Delaunay triangulation is unique
+    assert tri_set(a.triangles) == tri_set(b.triangles)
+    assert np.isclose(a.area(), ConvexHull(pts).volume, rtol=1e-12)
+
+
+def test_from_points_default_is_triangle_and_keeps_input_order():
+    pts = np.random.default_rng(1).random((50, 2))
+    a = lepp.Triangulation.from_points(pts)
+    b = lepp.Triangulation.from_points(pts, method="triangle")
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    np.testing.assert_array_equal(a.points, pts)
+
+
+def test_from_points_dtypes():
+    pts = np.random.default_rng(2).random((30, 2))
+    assert lepp.Triangulation.from_points(pts.astype(np.float32)).points.dtype == np.float32
+    assert lepp.Triangulation.from_points(pts).points.dtype == np.float64
+    ints = np.array([[0, 0], [4, 0], [0, 3], [5, 5]])
+    tri = lepp.Triangulation.from_points(ints)
+    assert tri.points.dtype == np.float64
+    check_valid(tri)
+
+
+def test_from_points_unknown_method():
+    with pytest.raises(ValueError, match="unknown triangulation method"):
+        lepp.Triangulation.from_points(np.random.default_rng(0).random((5, 2)), method="qhull")
+
+
+# --- from_arrays ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("source", ["scipy", "triangle"])
+def test_from_arrays_with_and_without_neighbors(source):
+    pts = np.random.default_rng(4).random((150, 2))
+    if source == "scipy":
+        d = Delaunay(pts)
+        tris, nb = d.simplices, d.neighbors
+    else:
+        import triangle as tr
+
+        out = tr.triangulate({"vertices": pts}, "nQ")
+        tris, nb = out["triangles"], out["neighbors"]
+    a = lepp.Triangulation.from_arrays(pts, tris)
+    b = lepp.Triangulation.from_arrays(pts, tris, nb)
+    check_valid(a, pts)
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    np.testing.assert_array_equal(a.twins, b.twins)
+    assert a.valid.all() and not a.constrained.any()
+
+
+def test_from_arrays_flips_clockwise_triangles():
+    pts, tris = tg.delaunay(np.random.default_rng(5).random((80, 2)))
+    rng = np.random.default_rng(6)
+    flip = rng.random(len(tris)) < 0.5
+    mixed = tris.copy()
+    mixed[flip] = mixed[flip][:, ::-1]
+    assert (tg.signed_areas(pts, mixed[flip]) < 0).all()
+    tri = lepp.Triangulation.from_arrays(pts, mixed)
+    check_valid(tri, pts)
+    # same triangles in the same slots, CCW ones untouched
+    assert [set(t) for t in tri.triangles.tolist()] == [set(t) for t in mixed.tolist()]
+    np.testing.assert_array_equal(tri.triangles[~flip], mixed[~flip])
+    # with (flipped-consistently) neighbours too: scipy's, reversed
+    d = Delaunay(pts)
+    rev = d.simplices[:, ::-1]
+    a = lepp.Triangulation.from_arrays(pts, rev, d.neighbors[:, ::-1])
+    b = lepp.Triangulation.from_arrays(pts, rev)
+    check_valid(a, pts)
+    np.testing.assert_array_equal(a.twins, b.twins)
+
+
+def test_from_arrays_accepts_integer_valued_float_indices_and_lists():
+    pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    a = lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [0, 2, 3]])
+    b = lepp.Triangulation.from_arrays(np.array(pts), np.array([[0.0, 1.0, 2.0], [0.0, 2.0, 3.0]]))
+    check_valid(a)
+    np.testing.assert_array_equal(a.triangles, b.triangles)
+    np.testing.assert_array_equal(a.twins, b.twins)
+    assert (a.twins == 6).sum() == 4  # four boundary half-edges
+
+
+# --- Triangle's files ----------------------------------------------------
+
+
+def write_triangle_files(tmp_path, name, pts, tris, nb=None, first=0, comments=False, attrs=False):
+    c = "  # a comment" if comments else ""
+    lines = []
+    if comments:
+        lines.append("# Triangle .node file written by the test\n")
+    na = 1 if attrs else 0
+    lines.append(f"{len(pts)} 2 {na} {1 if attrs else 0}{c}\n")
+    for i, (x, y) in enumerate(pts):
+        extra = f" {i * 0.5} {i % 2}" if attrs else ""
+        lines.append(f"{i + first} {float(x)!r} {float(y)!r}{extra}{c}\n")
+    (tmp_path / f"{name}.node").write_text("".join(lines))
+    lines = ["# elements\n"] if comments else []
+    lines.append(f"{len(tris)} 3 {na}{c}\n")
+    for t, (a, b, d) in enumerate(tris):
+        extra = " 7.0" if attrs else ""
+        lines.append(f"{t + first} {a + first} {b + first} {d + first}{extra}{c}\n")
+    if comments:
+        lines.append("# Generated by test\n")
+    (tmp_path / f"{name}.ele").write_text("".join(lines))
+    if nb is not None:
+        lines = [f"{len(tris)} 3{c}\n"]
+        for t, row in enumerate(nb):
+            vals = " ".join(str(-1 if x < 0 else x + first) for x in row)
+            lines.append(f"{t + first} {vals}{c}\n")
+        (tmp_path / f"{name}.neigh").write_text("".join(lines))
+    return tmp_path / f"{name}.node"
+
+
+@pytest.mark.parametrize("first", [0, 1])
+@pytest.mark.parametrize("comments", [False, True])
+def test_from_triangle_files(tmp_path, first, comments):
+    import triangle as tr
+
+    pts = np.random.default_rng(7).random((60, 2))
+    out = tr.triangulate({"vertices": pts}, "nQ")
+    tris, nb = out["triangles"], out["neighbors"]
+    expected = lepp.Triangulation.from_arrays(pts, tris)
+    node = write_triangle_files(tmp_path, "mesh", pts, tris, nb, first=first, comments=comments, attrs=comments)
+    for tri in (
+        lepp.Triangulation.from_triangle_files(node),  # .neigh found beside it
+        lepp.Triangulation.from_triangle_files(tmp_path / "mesh"),  # basename
+        lepp.Triangulation.from_triangle_files(node, tmp_path / "mesh.ele"),  # no .neigh
+        lepp.Triangulation.from_triangle_files(str(node), str(tmp_path / "mesh.ele"), str(tmp_path / "mesh.neigh")),
+    ):
+        check_valid(tri, pts)
+        np.testing.assert_array_equal(tri.triangles, expected.triangles)
+        np.testing.assert_array_equal(tri.twins, expected.twins)
+
+
+def test_from_triangle_files_without_neigh(tmp_path):
+    pts, tris = tg.structured_grid(4)
+    node = write_triangle_files(tmp_path, "grid", pts, tris, first=1)
+    tri = lepp.Triangulation.from_triangle_files(node)
+    check_valid(tri, pts)
+    np.testing.assert_array_equal(tri.twins, lepp.Triangulation.from_arrays(pts, tris).twins)
+
+
+def test_from_triangle_files_clockwise_with_neigh(tmp_path):
+    d = Delaunay(np.random.default_rng(8).random((40, 2)))
+    tris, nb = d.simplices[:, ::-1], d.neighbors[:, ::-1]
+    node = write_triangle_files(tmp_path, "cw", d.points, tris, nb)
+    tri = lepp.Triangulation.from_triangle_files(node)
+    check_valid(tri, d.points)
+    np.testing.assert_array_equal(tri.twins, lepp.Triangulation.from_arrays(d.points, tris).twins)
+
+
+# --- invalid input: ValueError naming the problem ---------------------------
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+TWO = np.array([[0, 1, 2], [0, 2, 3]])
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_coordinates(bad):
+    pts = np.random.default_rng(0).random((10, 2))
+    pts[3, 1] = bad
+    with pytest.raises(ValueError, match="non-finite"):
+        lepp.Triangulation.from_points(pts)
+    sq = SQUARE.copy()
+    sq[2, 0] = bad
+    with pytest.raises(ValueError, match="non-finite"):
+        lepp.Triangulation.from_arrays(sq, TWO)
+
+
+def test_fewer_than_three_points():
+    for pts in (np.zeros((0, 2)), np.array([[0.0, 0.0], [1.0, 0.0]])):
+        with pytest.raises(ValueError, match="at least 3 points"):
+            lepp.Triangulation.from_points(pts)
+        with pytest.raises(ValueError, match="at least 3 points"):
+            lepp.Triangulation.from_arrays(pts, [[0, 1, 0]])
+
+
+def test_bad_shapes():
+    with pytest.raises(ValueError, match=r"shape \(V, 2\)"):
+        lepp.Triangulation.from_points(np.zeros((5, 3)))
+    with pytest.raises(ValueError, match=r"shape \(T, 3\)"):
+        lepp.Triangulation.from_arrays(SQUARE, [[0, 1, 2, 3]])
+    with pytest.raises(ValueError, match="no triangles"):
+        lepp.Triangulation.from_arrays(SQUARE, np.zeros((0, 3), int))
+    with pytest.raises(ValueError, match="integer"):
+        lepp.Triangulation.from_arrays(SQUARE, [[0, 1.5, 2]])
+    with pytest.raises(ValueError, match="numeric"):
+        lepp.Triangulation.from_points(np.array([["a", "b"]] * 3))
+
+
+def test_all_collinear():
+    t = np.linspace(0, 1, 10)
+    with pytest.raises(ValueError, match="collinear"):
+        lepp.Triangulation.from_points(np.stack([t, 2 * t + 1], axis=1))
+    with pytest.raises(ValueError, match="duplicate|coincide"):
+        lepp.Triangulation.from_points(np.ones((5, 2)) * 0.3)
+    # triangles over collinear points have zero area
+    with pytest.raises(ValueError, match="zero area"):
+        lepp.Triangulation.from_arrays(np.stack([t, t], axis=1)[:3], [[0, 1, 2]])
+
+
+def test_duplicate_points():
+    pts = np.random.default_rng(1).random((20, 2))
+    pts[17] = pts[4]
+    with pytest.raises(ValueError, match=r"duplicate points.*4 and 17"):
+        lepp.Triangulation.from_points(pts)
+    with pytest.raises(ValueError, match=r"duplicate points"):
+        lepp.Triangulation.from_points(pts, method="scipy")
+
+
+def test_indices_out_of_range():
+    for tris in ([[0, 1, 4], [0, 2, 3]], [[0, 1, 2], [-1, 2, 3]]):
+        with pytest.raises(ValueError, match="out of range"):
+            lepp.Triangulation.from_arrays(SQUARE, tris)
+
+
+def test_edge_shared_by_three_triangles():
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.5, -1.0], [0.5, 2.0]])
+    # edge (0, 1) in three triangles
+    with pytest.raises(ValueError, match=r"edge \(\d, \d\) is shared by more than two triangles"):
+        lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+
+
+def test_degenerate_triangles():
+    with pytest.raises(ValueError, match="repeat a vertex"):
+        lepp.Triangulation.from_arrays(SQUARE, [[0, 1, 2], [0, 2, 2]])
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
+    with pytest.raises(ValueError, match=r"zero area.*triangle 1"):
+        lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [0, 1, 3]])
+
+
+def test_overlapping_triangles():
+    # two triangles on the same side of the shared edge (0, 1)
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.4, 0.5]])
+    with pytest.raises(ValueError, match="overlap"):
+        lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [0, 1, 3]])
+    # the square's two triangulations on top of each other
+    with pytest.raises(ValueError, match="overlap|more than two"):
+        lepp.Triangulation.from_arrays(SQUARE, [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]])
+
+
+def test_non_manifold_vertex():
+    # two triangles touching at vertex 0 only
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [-1.0, 0.0], [-1.0, -1.0]])
+    with pytest.raises(ValueError, match="non-manifold"):
+        lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [0, 3, 4]])
+
+
+def test_inconsistent_neighbors():
+    pts, tris = tg.delaunay(np.random.default_rng(9).random((30, 2)), method="scipy")
+    d = Delaunay(pts)
+    tris, nb = d.simplices, d.neighbors
+    with pytest.raises(ValueError, match="shape"):
+        lepp.Triangulation.from_arrays(pts, tris, nb[:-1])
+    bad = nb.copy()
+    bad[0, 0] = len(tris)
+    with pytest.raises(ValueError, match="out of range"):
+        lepp.Triangulation.from_arrays(pts, tris, bad)
+    # a neighbour that does not hold the edge
+    t = int(np.flatnonzero((nb >= 0).all(axis=1))[0])
+    bad = nb.copy()
+    bad[t] = np.roll(bad[t], 1)
+    with pytest.raises(ValueError, match="inconsistent"):
+        lepp.Triangulation.from_arrays(pts, tris, bad)
+    # a boundary edge claimed by one side only (not symmetric)
+    bad = nb.copy()
+    t, j = (int(x) for x in np.argwhere(nb == -1)[0])
+    inner = [k for k in range(3) if nb[t, k] >= 0]
+    bad[t, inner[0]] = -1
+    with pytest.raises(ValueError, match="symmetric|inconsistent"):
+        lepp.Triangulation.from_arrays(pts, tris, bad)
+
+
+# --- malformed Triangle files ----------------------------------------------
+
+
+def test_malformed_files(tmp_path):
+    pts, tris = tg.structured_grid(3)
+    node = write_triangle_files(tmp_path, "ok", pts, tris)
+    ele = tmp_path / "ok.ele"
+
+    def bad(name, text):
+        p = tmp_path / name
+        p.write_text(text)
+        return p
+
+    cases = [
+        (tmp_path / "missing.node", None, "cannot read"),
+        (bad("empty.node", "# nothing here\n"), None, "missing header"),
+        (bad("dim.node", "3 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n"), None, "dimension must be 2"),
+        (bad("short.node", "4 2 0 0\n0 0 0\n1 1 0\n2 0 1\n"), None, "header announces 4 vertices"),
+        (bad("long.node", "3 2 0 0\n0 0 0\n1 1 0\n2 0 1\n3 1 1\n"), None, "trailing"),
+        (bad("word.node", "3 2 0 0\n0 0 0\n1 one 0\n2 0 1\n"), None, "not a number: 'one'"),
+        (node, bad("bad.ele", "1 3 0\n0 0 1 99\n"), "out of range"),
+        (node, bad("quad.ele", "1 4 0\n0 0 1 2 3\n"), "nodes per triangle"),
+        (node, bad("noheader.ele", "# only a comment\n"), "missing header"),
+        (node, bad("short.ele", "3 3 0\n0 0 1 2\n"), "header announces 3 triangles"),
+        (bad("gap.node", "3 2 0 0\n1 0 0\n2 1 0\n5 0 1\n"), bad("gap.ele", "1 3 0\n1 1 2 3\n"),
+         "not in the .node file"),
+    ]
+    for node_path, ele_path, msg in cases:
+        with pytest.raises(ValueError, match=msg):
+            lepp.Triangulation.from_triangle_files(node_path, ele_path)
+    neigh = bad("bad.neigh", "2 3\n0 1 -1 -1\n1 0 -1 -1\n")
+    with pytest.raises(ValueError, match="expected 8 triangles"):
+        lepp.Triangulation.from_triangle_files(node, ele, neigh)
+    with pytest.raises(ValueError, match="cannot read"):
+        lepp.Triangulation.from_triangle_files(node, tmp_path / "nope.ele")
+
+
+def test_node_ids_need_not_be_contiguous(tmp_path):
+    (tmp_path / "gap.node").write_text("4 2 0 0\n10 0 0\n20 1 0\n30 1 1\n40 0 1\n")
+    (tmp_path / "gap.ele").write_text("2 3 0\n1 10 20 30\n2 10 30 40\n")
+    tri = lepp.Triangulation.from_triangle_files(tmp_path / "gap.node")
+    check_valid(tri, SQUARE)
+    assert tri_set(tri.triangles) == tri_set(TWO)
+
+
+# --- padding ---------------------------------------------------------------
+
+
+def assert_same_analysis(a, b):
+    T = len(a.region)
+    np.testing.assert_array_equal(b.longest[:T], a.longest)
+    np.testing.assert_array_equal(b.labels[: 3 * T], a.labels)
+    np.testing.assert_array_equal(b.region[:T], a.region)
+    np.testing.assert_array_equal(b.root, a.root)
+    np.testing.assert_allclose(b.area, a.area, rtol=1e-13, atol=0)
+    np.testing.assert_allclose(b.perimeter, a.perimeter, rtol=1e-13, atol=0)
+    np.testing.assert_array_equal(b.num_triangles, a.num_triangles)
+    np.testing.assert_array_equal(b.num_vertices, a.num_vertices)
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_pad_leaves_analysis_unchanged(dtype):
+    pts = np.random.default_rng(10).random((100, 2)).astype(dtype)
+    tri = lepp.Triangulation.from_points(pts)
+    T, V = tri.num_triangles, tri.num_points
+    a = lepp.analyze(tri)
+    for nt, nv in ((256, None), (lepp.bucket_size(T), lepp.bucket_size(V))):
+        p = tri.pad(nt, nv)
+        assert p.num_triangles == nt and p.num_points == (V if nv is None else nv)
+        assert p.points.dtype == dtype
+        assert p.valid.sum() == T and not p.valid[T:].any()
+        assert (np.asarray(p.twins)[: 3 * T][np.asarray(tri.twins) == 3 * T] == 3 * nt).all()
+        assert (np.asarray(p.twins)[3 * T :] == 3 * nt).all()
+        assert p.area() == pytest.approx(tri.area(), rel=1e-12)
+        b = lepp.analyze(p)
+        assert_same_analysis(a, b)
+        assert (b.region[T:] == nt).all()
+
+
+def test_pad_to_smaller_size_is_an_error():
+    tri = lepp.Triangulation.from_points(np.random.default_rng(11).random((20, 2)))
+    with pytest.raises(ValueError, match="smaller"):
+        tri.pad(tri.num_triangles - 1)
+    with pytest.raises(ValueError, match="smaller"):
+        tri.pad(tri.num_triangles, tri.num_points - 1)
+
+
+def test_bucket_size():
+    assert lepp.bucket_size(1) == 64
+    assert lepp.bucket_size(64) == 64
+    assert lepp.bucket_size(65) == 128
+    assert lepp.bucket_size(1000) == 1024
+    assert lepp.bucket_size(5, minimum=4) == 8
+    assert lepp.bucket_size(4, minimum=1) == 4
+
+
+def test_triangulation_is_a_pytree():
+    import jax
+
+    tri = lepp.Triangulation.from_points(np.random.default_rng(12).random((20, 2)))
+    leaves = jax.tree_util.tree_leaves(tri)
+    assert len(leaves) == 5
+    doubled = jax.tree_util.tree_map(lambda x: x, tri)
+    assert isinstance(doubled, lepp.Triangulation)
+    area = jax.jit(lambda t: lepp.triangle_areas(t.points, t.triangles).sum())(tri)
+    assert float(area) == pytest.approx(tri.area(), rel=1e-12)
