@@ -68,8 +68,9 @@ def region_perimeters(points, triangles, labels, region) -> jax.Array:
     T = triangles.shape[0]
     d = points[jnp.roll(triangles, -1, axis=1)] - points[triangles]
     l2 = (d * d).sum(-1).reshape(-1)
-    fr = is_frontier(labels)
-    # safe sqrt: zero-length padding edges would give NaN gradients
+    # safe sqrt: zero-length edges (padding triangles, whose boundary edges are
+    # frontier) would give 0 * inf = NaN gradients; real edges have l2 > 0
+    fr = is_frontier(labels) & (l2 > 0)
     length = jnp.where(fr, jnp.sqrt(jnp.where(fr, l2, 1.0)), 0.0)
     per_tri = length.reshape(T, 3).sum(axis=1)
     return jax.ops.segment_sum(per_tri, region, num_segments=T)
