@@ -107,3 +107,126 @@ def canonical(region):
     rank = np.empty(order.size, dtype=np.int64)
     rank[order] = np.arange(order.size)
     return rank[np.searchsorted(np.unique(region), region)]
+
+
+# --- added for the kernel tests (independent of lepp; do not import lepp here) ---
+
+
+def directed_half_edges(triangles):
+    """dict (origin, target) -> half-edge id 3t + j."""
+    d = {}
+    for t, tri in enumerate(np.asarray(triangles).tolist()):
+        for j in range(3):
+            d[(tri[j], tri[(j + 1) % 3])] = 3 * t + j
+    return d
+
+
+def twins(triangles):
+    """Twin of every half-edge (None on the boundary), from a dict of directed edges."""
+    tris = np.asarray(triangles).tolist()
+    d = directed_half_edges(triangles)
+    return [d.get((tri[(j + 1) % 3], tri[j])) for tri in tris for j in range(3)]
+
+
+def parents(points, triangles):
+    """Parent of each triangle: neighbour across its longest edge; terminal pair -> smaller id; boundary -> itself."""
+    lo = longest(points, triangles)
+    tw = twins(triangles)
+    par = []
+    for t in range(len(lo)):
+        h = tw[3 * t + lo[t]]
+        par.append(t if h is None else h // 3)
+    out = []
+    for t, p in enumerate(par):
+        out.append(min(t, p) if par[p] == t else p)
+    return np.array(out)
+
+
+def roots(points, triangles):
+    """Root of each triangle's region, walking the Lepp one step at a time.
+
+    The root is the smaller of the two triangles of the terminal edge, or the
+    triangle whose longest edge is on the boundary.
+    """
+    lo = longest(points, triangles)
+    tw = twins(triangles)
+    out = []
+    for t in range(len(lo)):
+        cur, steps = t, 0
+        while True:
+            h = tw[3 * cur + lo[cur]]
+            if h is None:
+                break
+            n = h // 3
+            if h % 3 == lo[n]:
+                cur = min(cur, n)
+                break
+            cur = n
+            steps += 1
+            assert steps <= len(lo), "Lepp loops"
+        out.append(cur)
+    return np.array(out)
+
+
+def regions_by_root(points, triangles):
+    """Region ids numbered in increasing order of the root triangle (the kernels' numbering)."""
+    r = roots(points, triangles)
+    order = sorted(set(r.tolist()))
+    rank = {x: i for i, x in enumerate(order)}
+    return np.array([rank[x] for x in r.tolist()]), np.array(order)
+
+
+def is_frontier_label(lab):
+    return np.isin(np.asarray(lab), (FRONTIER, BOUNDARY_TERMINAL))
+
+
+def fan_starts(triangles, lab):
+    """Fan start of every half-edge: rotate clockwise (h -> next(twin(h))) until a frontier half-edge."""
+    tw = twins(triangles)
+    fr = is_frontier_label(lab)
+    out = []
+    for h0 in range(len(tw)):
+        h, steps = h0, 0
+        while not fr[h]:
+            g = tw[h]
+            assert g is not None, "boundary half-edge not frontier"
+            h = g - g % 3 + (g + 1) % 3
+            steps += 1
+            assert steps <= len(tw), "no frontier edge around the vertex"
+        out.append(h)
+    return np.array(out)
+
+
+def first_marked(succ, marked):
+    """First marked element on every chain, or None if a chain cycles without one."""
+    succ = list(np.asarray(succ).tolist())
+    marked = list(np.asarray(marked).tolist())
+    out = []
+    for i in range(len(succ)):
+        j, steps = i, 0
+        while not marked[j] and steps <= len(succ):
+            j = succ[j]
+            steps += 1
+        out.append(j if marked[j] else None)
+    return out
+
+
+def non_frontier_components(triangles, lab):
+    """Components of triangles joined across non-frontier edges (union-find): (T,) component ids, canonical."""
+    tw = twins(triangles)
+    fr = is_frontier_label(lab)
+    T = len(tw) // 3
+    parent = list(range(T))
+
+    def find(x):
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for h, g in enumerate(tw):
+        if g is not None and not fr[h]:
+            a, b = find(h // 3), find(g // 3)
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+    return canonical([find(t) for t in range(T)])
