@@ -19,6 +19,16 @@ from ._reductions import (
     triangle_areas,
 )
 from ._analysis import KernelError, RegionAnalysis, analyze
+from ._geometry import (
+    GroupGeometry,
+    group_areas,
+    group_boundary,
+    group_centroids,
+    group_geometry,
+    group_perimeters,
+    group_second_moments,
+    grouping_from_points,
+)
 
 __version__ = "0.1.0"
 
@@ -44,6 +54,14 @@ __all__ = [
     "KernelError",
     "RegionAnalysis",
     "analyze",
+    "GroupGeometry",
+    "group_areas",
+    "group_centroids",
+    "group_perimeters",
+    "group_second_moments",
+    "group_geometry",
+    "group_boundary",
+    "grouping_from_points",
 ]
 
 from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, walk_successors
