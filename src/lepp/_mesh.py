@@ -133,8 +133,8 @@ def _pinches(walk_vertices, walk_half_edges, offsets, bad_polygons) -> list[tupl
         for v, h in zip(vs.tolist(), hs.tolist()):
             if v in seen:
                 out.append((seen[v], h))
-                break
-            seen[v] = h
+            else:
+                seen[v] = h
     return out
 
 
@@ -179,7 +179,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     twins_np = np.asarray(tri.twins)
     frontier = np.asarray(is_frontier(labels_np))
     area = _signed_double_areas(np.asarray(tri.points), tris_np) / 2
-    rr = repair_barriers(tris_np, twins_np, frontier, valid_np, parent_np, area, repair)
+    rr = repair_barriers(np.asarray(tri.points), tris_np, twins_np, frontier, valid_np, parent_np, area, region_np, repair)
     new_parent = rr.parent
     final = frontier.copy()
     nh = twins_np.shape[0]

@@ -31,7 +31,11 @@ from __future__ import annotations
 import dataclasses
 from typing import Literal
 
+import jax
+import jax.numpy as jnp
 import numpy as np
+
+from ._fans import next_half_edge
 
 __all__ = ["RepairResult", "find_tips", "repair_barriers", "split_pinches", "tree_roots", "subtree_areas"]
 
@@ -46,37 +50,45 @@ def _prev(h):
     return h - h % 3 + (h + 2) % 3
 
 
-def frontier_edge_counts(triangles, twins, frontier, valid) -> np.ndarray:
-    """Number of frontier *edges* incident to every vertex, `(V,)` int64 (V = max id + 1)."""
-    nh = twins.shape[0]
-    h = np.arange(nh)
-    live = frontier & np.repeat(valid, 3)
-    once = live & ((twins >= nh) | (h < twins))
+@jax.jit
+def frontier_out_edges(points: jax.Array, triangles: jax.Array, frontier: jax.Array):
+    """Frontier half-edges leaving every vertex: how many, and the largest id.
+
+    **Arguments:** `points` `(V, 2)` (only its length is used), `triangles`
+    `(T, 3)` int32, `frontier` `(3T,)` bool (padding half-edges False).
+
+    **Returns:** `(count, last)`, both `(V,)` int32 (`last` is -1 where
+    `count == 0`). Jittable.
+    """
+    V = points.shape[0]
     origin = triangles.reshape(-1)
-    target = origin[_next(h)]
-    V = int(triangles.max()) + 1
-    return np.bincount(origin[once], minlength=V) + np.bincount(target[once], minlength=V)
+    h = jnp.arange(origin.shape[0], dtype=jnp.int32)
+    count = jax.ops.segment_sum(frontier.astype(jnp.int32), origin, num_segments=V)
+    last = jax.ops.segment_max(jnp.where(frontier, h, -1), origin, num_segments=V)
+    return count, jnp.maximum(last, -1)
 
 
-def find_tips(triangles, twins, frontier, valid) -> tuple[np.ndarray, np.ndarray]:
+def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
     """Barrier-edge tips and the barrier half-edge leaving each.
 
-    **Returns:** `(tips, barrier)`: `(K,)` int32 vertex ids (sorted) and `(K,)`
-    int64 half-edges `tip -> other end`. A tip is a vertex with exactly one
-    incident frontier edge (DESIGN.md); this includes tips met at the very
-    start of a polygon's walk, which the C++ reference misses.
+    A tip is a vertex with exactly one incident frontier edge (DESIGN.md).
+    Every interior frontier edge leaves each of its endpoints once as a
+    half-edge, so a tip has exactly one frontier out-half-edge, and it is not
+    a boundary half-edge (a boundary vertex has at least two frontier edges;
+    when only its boundary out-half-edge leaves it, it is no tip). This
+    finds tips wherever a polygon's walk starts, which the C++ reference
+    does not. Arrays may live on the device (JAX) or the host (NumPy).
+
+    **Returns:** `(tips, barrier)`: `(K,)` int32 sorted vertex ids and `(K,)`
+    int64 half-edges `tip -> other end`.
     """
-    cnt = frontier_edge_counts(triangles, twins, frontier, valid)
-    nh = twins.shape[0]
-    origin = triangles.reshape(-1)
-    live = frontier & np.repeat(valid, 3)
-    cand = np.flatnonzero(live & (cnt[origin] == 1))
-    tips = origin[cand]
-    order = np.argsort(tips, kind="stable")
-    tips, cand = tips[order], cand[order]
-    if np.any(twins[cand] >= nh):
-        raise AssertionError("a boundary vertex cannot have a single frontier edge")
-    return tips.astype(np.int32), cand
+    count, last = frontier_out_edges(jnp.asarray(points), jnp.asarray(triangles), jnp.asarray(frontier))
+    count, last = np.asarray(count), np.asarray(last)
+    tips = np.flatnonzero(count == 1)
+    barrier = last[tips].astype(np.int64)
+    tw = np.asarray(twins)
+    inner = tw[barrier] < tw.shape[0]
+    return tips[inner].astype(np.int32), barrier[inner]
 
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -114,6 +126,19 @@ def subtree_areas(parent: np.ndarray, weight: np.ndarray) -> np.ndarray:
         if depth[chunk[0]] == 0:
             break
         sub += np.bincount(parent[chunk], weights=sub[chunk], minlength=n)
+    return sub
+
+
+def _subtree_areas_of_regions(parent, weight, region, seeds) -> np.ndarray:
+    """`subtree_areas` restricted to the regions of the `seeds` triangles; 0 elsewhere."""
+    T = parent.shape[0]
+    wanted = np.zeros(T + 1, dtype=bool)
+    wanted[region[seeds]] = True
+    sel = np.flatnonzero(wanted[np.minimum(region, T)])
+    local = np.full(T, -1, dtype=np.int64)
+    local[sel] = np.arange(sel.size)
+    sub = np.zeros(T, dtype=np.float64)
+    sub[sel] = subtree_areas(local[parent[sel]], weight[sel])
     return sub
 
 
@@ -199,24 +224,25 @@ class RepairResult:
     barrier: np.ndarray
 
 
-def repair_barriers(triangles, twins, frontier, valid, parent, tri_area,
+def repair_barriers(points, triangles, twins, frontier, valid, parent, tri_area, region,
                     criterion: Criterion = "max-area") -> RepairResult:
     """Split every polygon with barrier-edge tips until none remains.
 
-    **Arguments:** NumPy arrays: `triangles` `(T, 3)`, `twins` `(3T,)` (real
+    **Arguments:** NumPy arrays: `points` `(V, 2)`, `triangles` `(T, 3)`, `twins` `(3T,)` (real
     twins), `frontier` `(3T,)` bool, `valid` `(T,)` bool, `parent` `(T,)` tree
-    links from `region_parents`, `tri_area` `(T,)` float triangle areas;
-    `criterion` as in the module docs (`"none"` finds tips and cuts nothing).
+    links from `region_parents`, `tri_area` `(T,)` float triangle areas,
+    `region` `(T,)` region ids; `criterion` as in the module docs (`"none"`
+    finds tips and cuts nothing). Subtree areas are computed only for the
+    regions that hold tips.
     """
     if criterion not in ("max-area", "middle", "none"):
         raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
     parent = np.asarray(parent).astype(np.int64).copy()
-    tips, barrier = find_tips(triangles, twins, frontier, valid)
+    tips, barrier = find_tips(points, triangles, twins, frontier & np.repeat(valid, 3))
     if criterion == "none" or tips.size == 0:
         return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
     fans = tip_fans(twins, parent, barrier)
-    sub = subtree_areas(parent, tri_area)
-    cnt = frontier_edge_counts(triangles, twins, frontier, valid)
+    sub = _subtree_areas_of_regions(parent, tri_area, region, barrier // 3)
     origin = triangles.reshape(-1)
     tip_tri = barrier // 3
     cuts = []
@@ -240,9 +266,11 @@ def repair_barriers(triangles, twins, frontier, valid, parent, tri_area,
             keep = nxt != cur
             cur, val = nxt[keep], val[keep]
         cuts.append(he)
-        np.add.at(cnt, origin[he], 1)
-        np.add.at(cnt, origin[_next(he)], 1)
-        open_ &= cnt[tips] == 1
+        # a cut edge resolves its tip, and the tip at its far end if any
+        resolved = np.zeros(len(points), dtype=bool)
+        resolved[origin[he]] = True
+        resolved[origin[_next(he)]] = True
+        open_ &= ~resolved[tips]
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
 
@@ -266,6 +294,8 @@ def split_pinches(pinches, triangles, twins, frontier, parent) -> np.ndarray:
             x = y
         path1 = _ancestors(parent, int(h1) // 3)
         path2 = _ancestors(parent, int(h2) // 3)
+        if path1[-1] != path2[-1]:
+            continue  # an earlier cut already separated these fans
         common = set(path1) & set(path2)
         up = [t for t in path1 if t not in common]
         lca = next(t for t in path1 if t in common)

@@ -43,13 +43,14 @@ def _as_points(points) -> np.ndarray:
 
 
 def _check_not_collinear(pts: np.ndarray) -> None:
-    p = pts.astype(np.float64)
-    d = p - p[0]
-    far = int(np.argmax((d * d).sum(axis=1)))
-    if (d[far] == 0).all():
+    dx = pts[:, 0].astype(np.float64) - float(pts[0, 0])
+    dy = pts[:, 1].astype(np.float64) - float(pts[0, 1])
+    far = int(np.argmax(dx * dx + dy * dy))
+    fx, fy = dx[far], dy[far]
+    if fx == 0 and fy == 0:
         raise ValueError("all points coincide: cannot triangulate")
-    cross = d[:, 0] * d[far, 1] - d[:, 1] * d[far, 0]
-    scale = np.abs(d).max() ** 2
+    cross = dx * fy - dy * fx
+    scale = max(np.abs(dx).max(), np.abs(dy).max()) ** 2
     if np.abs(cross).max() <= 1e-14 * scale:
         raise ValueError("all points are collinear: cannot triangulate")
 
@@ -67,10 +68,57 @@ def _check_unique(pts: np.ndarray) -> None:
         )
 
 
+def _check_point_set(pts: np.ndarray) -> None:
+    """The check `from_points` runs before triangulating (host).
+
+    Duplicates are found after triangulating (`_check_all_used`): both
+    triangulators leave a repeated point out, and a bincount is much cheaper
+    than sorting the points.
+    """
+    _check_not_collinear(pts)
+
+
+def _check_all_used(pts: np.ndarray, tris: np.ndarray, method: str) -> None:
+    """Raise `ValueError` if some point is not a vertex of the Delaunay triangulation."""
+    used = np.bincount(np.asarray(tris).reshape(-1), minlength=pts.shape[0]) > 0
+    if used.all():
+        return
+    _check_unique(pts)  # names the duplicates, the usual cause
+    name = "Triangle" if method == "triangle" else "Qhull"
+    raise ValueError(
+        f"{name} left {int((~used).sum())} point(s) out of the triangulation "
+        "(nearly coincident points?)"
+    )
+
+
+def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """Delaunay triangles and neighbours (`-1` on the boundary) of a checked point set."""
+    p64 = pts.astype(np.float64)
+    if method == "triangle":
+        import triangle as tr
+
+        out = tr.triangulate({"vertices": p64}, "nQ")
+        if out["vertices"].shape[0] != pts.shape[0]:
+            raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
+        _check_all_used(pts, out["triangles"], method)
+        return out["triangles"], out["neighbors"]
+    if method == "scipy":
+        from scipy.spatial import Delaunay
+
+        d = Delaunay(p64)
+        _check_all_used(pts, d.simplices, method)
+        return d.simplices, d.neighbors
+    raise ValueError(f"unknown triangulation method {method!r}; use 'triangle' or 'scipy'")
+
+
 def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    p = pts.astype(np.float64)
-    a, b, c = p[tris[:, 0]], p[tris[:, 1]], p[tris[:, 2]]
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    """Twice the signed area of every triangle, float64 (host)."""
+    # gathering x and y separately with `take` is ~4x faster than pts[tris]
+    x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
+    y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
+    i, j, k = (np.ascontiguousarray(tris[:, c]) for c in range(3))
+    xa, ya = x.take(i), y.take(i)
+    return (x.take(j) - xa) * (y.take(k) - ya) - (y.take(j) - ya) * (x.take(k) - xa)
 
 
 def _as_triangles(triangles, num_points: int) -> np.ndarray:
@@ -136,7 +184,7 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
     a = a.astype(np.int64)
     b = b.astype(np.int64)
     key = np.minimum(a, b) * num_points + np.maximum(a, b)
-    order = np.argsort(key, kind="stable")
+    order = np.argsort(key)  # introsort: 2x faster than stable, adjacency is all we need
     k = key[order]
     same = k[1:] == k[:-1]
     if (same[1:] & same[:-1]).any():
@@ -172,35 +220,35 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
     nb = np.asarray(neighbors)
     if nb.shape != (T, 3):
         raise ValueError(f"neighbors must have shape {(T, 3)}, got {nb.shape}")
-    nb = nb.astype(np.int64)
-    if flipped.any():
-        nb = nb.copy()
-        nb[flipped, 1], nb[flipped, 2] = nb[flipped, 2].copy(), nb[flipped, 1].copy()
-    if nb.max() >= T or nb.min() < -1:
+    if nb.size and (nb.max() >= T or nb.min() < -1):
         raise ValueError("neighbor indices out of range")
-    a, b = _half_edge_endpoints(tris)
+    nb = nb.astype(np.int32)  # T < 2**31 / 4 (checked with the triangles)
+    if flipped.any():
+        nb[flipped, 1], nb[flipped, 2] = nb[flipped, 2].copy(), nb[flipped, 1].copy()
+    nh = 3 * T
     # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3
     nbh = nb[:, [2, 0, 1]].reshape(-1)
-    nh = 3 * T
-    twins = np.full(nh, nh, dtype=np.int64)
-    inner = np.flatnonzero(nbh >= 0)
-    n = nbh[inner]
-    found = np.zeros(inner.size, dtype=bool)
-    for k in range(3):
-        cand = 3 * n + k
-        ok = (a[cand] == b[inner]) & (b[cand] == a[inner])
-        twins[inner[ok]] = cand[ok]
-        found |= ok
-    if not found.all():
-        h = int(inner[np.flatnonzero(~found)[0]])
+    inner = nbh >= 0
+    n3 = 3 * np.where(inner, nbh, 0)
+    a = tris.reshape(-1)
+    b = np.roll(tris, -1, axis=1).reshape(-1)
+    # the twin runs b -> a in triangle n: find b among n's vertices (int32
+    # indices and `take`: ~3x faster than fancy indexing with int64)
+    r0, r1, r2 = a.take(n3), a.take(n3 + 1), a.take(n3 + 2)
+    e0, e1 = r0 == b, r1 == b
+    nxt = np.where(e0, r1, np.where(e1, r2, r0))  # target of the twin if found
+    bad = inner & ~((e0 | e1 | (r2 == b)) & (nxt == a))
+    if bad.any():
+        h = int(np.flatnonzero(bad)[0])
         raise ValueError(
             f"neighbors are inconsistent with triangles: triangle {h // 3} claims neighbour "
             f"{int(nbh[h])} across edge ({a[h]}, {b[h]}), which does not contain it"
         )
-    tw = twins.astype(np.int32)
-    inner_tw = tw[inner]
-    if not (tw[inner_tw] == inner).all():
+    h = np.arange(nh, dtype=np.int32)
+    tw = np.where(inner, n3 + np.where(e0, 0, np.where(e1, 1, 2)).astype(np.int32), h)
+    if not (tw.take(tw) == h).all():
         raise ValueError("neighbors are not symmetric")
+    tw[~inner] = nh
     return tw
 
 
@@ -302,30 +350,8 @@ class Triangulation:
         The output vertices are the input points in input order.
         """
         pts = _as_points(points)
-        _check_unique(pts)
-        _check_not_collinear(pts)
-        p64 = pts.astype(np.float64)
-        if method == "triangle":
-            import triangle as tr
-
-            out = tr.triangulate({"vertices": p64}, "n")
-            if out["vertices"].shape[0] != pts.shape[0]:
-                raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
-            tris, nb = out["triangles"], out["neighbors"]
-        elif method == "scipy":
-            from scipy.spatial import Delaunay
-
-            d = Delaunay(p64)
-            tris, nb = d.simplices, d.neighbors
-            used = np.zeros(pts.shape[0], dtype=bool)
-            used[tris.reshape(-1)] = True
-            if not used.all():
-                raise ValueError(
-                    f"Qhull left {int((~used).sum())} point(s) out of the triangulation "
-                    "(nearly coincident points?)"
-                )
-        else:
-            raise ValueError(f"unknown triangulation method {method!r}; use 'triangle' or 'scipy'")
+        _check_point_set(pts)
+        tris, nb = _delaunay(pts, method)
         return cls.from_arrays(pts, tris, nb)
 
     @classmethod
