@@ -291,6 +291,30 @@ def test_overlapping_triangles():
         lepp.Triangulation.from_arrays(SQUARE, [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]])
 
 
+def _double_wound_fan(k=7):
+    ang = np.arange(k) * 4 * np.pi / k  # 7 CCW triangles of ~103 degrees each around vertex 0
+    pts = np.concatenate([[[0.0, 0.0]], np.stack([np.cos(ang), np.sin(ang)], axis=1)])
+    return pts, [[0, 1 + i, 1 + (i + 1) % k] for i in range(k)]
+
+
+@pytest.mark.xfail(
+    reason="known gap: from_arrays detects overlaps only across a shared edge; triangles that "
+    "overlap without sharing an edge, or a vertex fan that winds twice, are accepted",
+    strict=False,
+)
+@pytest.mark.parametrize(
+    "case",
+    [
+        (np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]), [[0, 1, 2], [3, 4, 5]]),
+        _double_wound_fan(),
+    ],
+    ids=["disjoint-edges", "fan-winding-twice"],
+)
+def test_overlap_without_shared_edge(case):
+    with pytest.raises(ValueError, match="overlap"):
+        lepp.Triangulation.from_arrays(*case)
+
+
 def test_non_manifold_vertex():
     # two triangles touching at vertex 0 only
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [-1.0, 0.0], [-1.0, -1.0]])
