@@ -1,0 +1,594 @@
+"""Many triangulations at once: a padded stack under `vmap`, or a disjoint union.
+
+Two layouts (DESIGN.md, Batching):
+
+- `TriangulationBatch`, the **padded stack**: every item padded to common
+  bucket sizes `(T, V)` and stacked along a leading batch axis `B`, with the
+  `valid` mask marking real triangles. `analyze_stack` runs the kernels under
+  `jax.vmap`; a user's own per-triangulation function vmaps the same way.
+- `TriangulationUnion`, the **disjoint union** (as jraph batches graphs):
+  items laid end to end in one triangulation, vertex and half-edge indices
+  shifted by offsets. No twin joins two items, so the single-triangulation
+  kernels run once over the union unchanged; regions of an item are a
+  contiguous range of region ids (they are numbered in triangle order), and
+  `region_offsets` tells where each item's range starts.
+
+Both shard their leading axis over a 1-D device mesh (`batch_mesh`,
+`shard_batch`): every device runs the kernels on its own block with
+`jax.shard_map`, with no communication. The union is built with one packed
+union per device (`num_shards`), so it shards too.
+
+`analyze_batch` is the host driver (stack or union, every device, error
+checks, split into one `RegionAnalysis` per item). `analyze_stack` and
+`analyze_union` are its jittable parts for use inside JAX programs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from typing import Literal, Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, NamedSharding, PartitionSpec
+
+from ._analysis import KernelError, RegionAnalysis
+from ._labels import edge_labels, longest_edges
+from ._reductions import (
+    region_areas,
+    region_perimeters,
+    region_triangle_counts,
+    region_vertex_counts,
+)
+from ._regions import find_regions
+from ._triangulation import Triangulation, bucket_size
+
+__all__ = [
+    "TriangulationBatch",
+    "TriangulationUnion",
+    "RegionArrays",
+    "UnionAnalysis",
+    "bucket_shapes",
+    "batch_mesh",
+    "shard_batch",
+    "analyze_stack",
+    "analyze_union",
+    "analyze_batch",
+]
+
+#: Name of the mesh axis the batch is sharded over.
+BATCH_AXIS = "batch"
+
+
+# --- layouts ---------------------------------------------------------------
+
+
+def _as_list(tris) -> list[Triangulation]:
+    tris = list(tris)
+    if not tris:
+        raise ValueError("need at least one triangulation")
+    for i, t in enumerate(tris):
+        if not isinstance(t, Triangulation):
+            raise ValueError(f"item {i} is a {type(t).__name__}, not a lepp.Triangulation")
+    return tris
+
+
+def _float_dtype(tris) -> np.dtype:
+    return np.result_type(*[np.asarray(t.points).dtype for t in tris])
+
+
+def bucket_shapes(tris: Sequence[Triangulation], num_triangles: int | None = None,
+                  num_points: int | None = None) -> tuple[int, int]:
+    """Common padded shape `(T, V)` for a list of triangulations.
+
+    Defaults: the power-of-two buckets (`bucket_size`) of the largest item, so
+    batches of similar items share one compiled shape. Raises `ValueError` if
+    a given size is smaller than an item.
+    """
+    tris = _as_list(tris)
+    t_max = max(t.num_triangles for t in tris)
+    v_max = max(t.num_points for t in tris)
+    T = bucket_size(t_max) if num_triangles is None else int(num_triangles)
+    V = bucket_size(v_max) if num_points is None else int(num_points)
+    if T < t_max:
+        raise ValueError(f"num_triangles={T} is smaller than the largest item ({t_max} triangles)")
+    if V < v_max:
+        raise ValueError(f"num_points={V} is smaller than the largest item ({v_max} points)")
+    return T, V
+
+
+def _filler(T: int, V: int, dtype) -> Triangulation:
+    """An item with no real triangles (pads the batch axis)."""
+    return Triangulation(np.zeros((V, 2), dtype), np.zeros((T, 3), np.int32),
+                         np.full(3 * T, 3 * T, np.int32), np.zeros(T, bool), np.zeros(3 * T, bool))
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class TriangulationBatch:
+    """`B` triangulations padded to `(T, V)` and stacked; a pytree.
+
+    - `stack`: a `Triangulation` whose leaves carry a leading batch axis:
+      `points` `(B, V, 2)` float, `triangles` `(B, T, 3)` int32, `twins`
+      `(B, 3T)` int32 (sentinel `3T`), `valid` `(B, T)` bool, `constrained`
+      `(B, 3T)` bool. `jax.vmap` a function of one `Triangulation` over it.
+    - `num_points`, `num_triangles`: `(B,)` int32, each item's size before
+      padding; `0` for filler items that only pad the batch axis.
+
+    Build with `from_triangulations`; padding follows `Triangulation.pad`.
+    """
+
+    stack: Triangulation
+    num_points: np.ndarray
+    num_triangles: np.ndarray
+
+    @classmethod
+    def from_triangulations(cls, tris: Sequence[Triangulation], *, num_triangles: int | None = None,
+                            num_points: int | None = None, batch_size: int | None = None,
+                            ) -> "TriangulationBatch":
+        """Pad every item to `(num_triangles, num_points)` and stack them (host, NumPy).
+
+        **Arguments:**
+
+        - `tris`: the triangulations (any sizes; points are cast to a common float dtype).
+        - `num_triangles`, `num_points`: padded shape, default `bucket_shapes(tris)`.
+        - `batch_size`: pad the batch axis with filler items to this many
+          (default `len(tris)`); e.g. `bucket_size(len(tris), 1)` to recompile
+          rarely when the number of items varies.
+        """
+        tris = _as_list(tris)
+        T, V = bucket_shapes(tris, num_triangles, num_points)
+        B = len(tris) if batch_size is None else int(batch_size)
+        if B < len(tris):
+            raise ValueError(f"batch_size={B} is smaller than the number of items ({len(tris)})")
+        dtype = _float_dtype(tris)
+        items = [t.pad(T, V) for t in tris] + [_filler(T, V, dtype)] * (B - len(tris))
+        stack = Triangulation(
+            np.stack([np.asarray(t.points, dtype) for t in items]),
+            *(np.stack([np.asarray(getattr(t, f)) for t in items])
+              for f in ("triangles", "twins", "valid", "constrained")),
+        )
+        sizes = np.zeros((2, B), np.int32)
+        sizes[:, : len(tris)] = [[t.num_points for t in tris], [t.num_triangles for t in tris]]
+        return cls(stack, sizes[0], sizes[1])
+
+    @property
+    def batch_size(self) -> int:
+        """Number of stacked items `B`, fillers included."""
+        return int(self.stack.triangles.shape[0])
+
+    @property
+    def num_items(self) -> int:
+        """Number of real (non-filler) items."""
+        return int(np.count_nonzero(np.asarray(self.num_triangles)))
+
+    def pad_batch(self, batch_size: int) -> "TriangulationBatch":
+        """Append filler items up to `batch_size` (host)."""
+        B = self.batch_size
+        if batch_size < B:
+            raise ValueError(f"batch_size={batch_size} is smaller than the batch ({B})")
+        if batch_size == B:
+            return self
+        T, V = self.stack.triangles.shape[1], self.stack.points.shape[1]
+        fill = _filler(T, V, np.asarray(self.stack.points).dtype)
+        extra = batch_size - B
+
+        def grow(x, f):
+            return np.concatenate([np.asarray(x), np.repeat(np.asarray(f)[None], extra, axis=0)])
+
+        stack = jax.tree.map(grow, self.stack, fill)
+        zeros = np.zeros(extra, np.int32)
+        return TriangulationBatch(stack, grow(self.num_points, zeros[0]), grow(self.num_triangles, zeros[0]))
+
+    def item(self, i: int) -> Triangulation:
+        """Item `i` as a `Triangulation` of its original size (host)."""
+        T = int(np.asarray(self.num_triangles)[i])
+        V = int(np.asarray(self.num_points)[i])
+        if T == 0:
+            raise ValueError(f"item {i} is a filler item")
+        s = jax.tree.map(lambda x: np.asarray(x[i]), self.stack)
+        Tp = s.triangles.shape[0]
+        tw = np.where(s.twins[: 3 * T] >= 3 * Tp, 3 * T, s.twins[: 3 * T]).astype(np.int32)
+        return Triangulation(s.points[:V], s.triangles[:T], tw, s.valid[:T], s.constrained[: 3 * T])
+
+    def split(self, res: "RegionArrays") -> list[RegionAnalysis]:
+        """One `RegionAnalysis` per real item from `analyze_stack(self)` (host).
+
+        Equal, item by item, to `lepp.analyze(self.item(i))`.
+        """
+        h = _host(res)
+        out = []
+        for i in range(self.batch_size):
+            T = int(np.asarray(self.num_triangles)[i])
+            if T:
+                out.append(_trim(jax.tree.map(lambda x: x[i], h), T, 0, 0))
+        return out
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class TriangulationUnion:
+    """Items laid end to end in `S` packed triangulations (one per shard); a pytree.
+
+    - `packed`: a `TriangulationBatch` of the `S` packed unions (`S = 1`: one
+      triangulation), each padded to the same bucket sizes.
+    - `point_offsets`: `(S, K + 1)` int32; item `k` of shard `s` owns points
+      `[point_offsets[s, k], point_offsets[s, k + 1])` of `packed.stack.points[s]`.
+    - `triangle_offsets`: `(S, K + 1)` int32, the same for triangles (its
+      half-edges are `3 *` those). Items `i` are in shard `i // K`, position
+      `i % K`; zero-size items at the end are fillers.
+    """
+
+    packed: TriangulationBatch
+    point_offsets: np.ndarray
+    triangle_offsets: np.ndarray
+
+    @classmethod
+    def from_triangulations(cls, tris: Sequence[Triangulation], *, num_shards: int = 1,
+                            num_triangles: int | None = None, num_points: int | None = None,
+                            ) -> "TriangulationUnion":
+        """Pack the items into `num_shards` disjoint unions (host, NumPy).
+
+        Consecutive items go to the same shard (`ceil(len / num_shards)` per
+        shard). Each union is padded to `num_triangles` / `num_points`
+        (default: the power-of-two bucket of the largest union).
+        """
+        tris = _as_list(tris)
+        if num_shards < 1:
+            raise ValueError(f"num_shards must be >= 1, got {num_shards}")
+        K = -(-len(tris) // num_shards)
+        dtype = _float_dtype(tris)
+        unions, p_off, t_off = [], np.zeros((num_shards, K + 1), np.int32), np.zeros((num_shards, K + 1), np.int32)
+        for s in range(num_shards):
+            part = tris[s * K: (s + 1) * K]
+            nv = np.array([t.num_points for t in part], np.int64)
+            nt = np.array([t.num_triangles for t in part], np.int64)
+            p_off[s, 1: len(part) + 1] = np.cumsum(nv)
+            t_off[s, 1: len(part) + 1] = np.cumsum(nt)
+            p_off[s, len(part) + 1:] = p_off[s, len(part)]
+            t_off[s, len(part) + 1:] = t_off[s, len(part)]
+            if not part:
+                unions.append(None)
+                continue
+            Tu = int(nt.sum())
+            if Tu > np.iinfo(np.int32).max // 4 or nv.sum() > np.iinfo(np.int32).max:
+                raise ValueError("union too large for int32 half-edge ids: use more shards")
+            tw = [np.where(t.twins >= 3 * t.num_triangles, 3 * Tu, t.twins + 3 * o)
+                  for t, o in zip(part, t_off[s, :-1])]
+            unions.append(Triangulation(
+                np.concatenate([np.asarray(t.points, dtype) for t in part]),
+                np.concatenate([t.triangles + o for t, o in zip(part, p_off[s, :-1])]).astype(np.int32),
+                np.concatenate(tw).astype(np.int32),
+                np.concatenate([t.valid for t in part]),
+                np.concatenate([t.constrained for t in part]),
+            ))
+        real = [u for u in unions if u is not None]
+        T, V = bucket_shapes(real, num_triangles, num_points)
+        items = [u.pad(T, V) if u is not None else _filler(T, V, dtype) for u in unions]
+        packed = TriangulationBatch.from_triangulations(items, num_triangles=T, num_points=V)
+        # filler shards keep their slots but own no item
+        sizes = np.array([[t_off[s, -1], p_off[s, -1]] for s in range(num_shards)], np.int32)
+        packed = dataclasses.replace(packed, num_triangles=sizes[:, 0], num_points=sizes[:, 1])
+        return cls(packed, p_off, t_off)
+
+    @property
+    def num_shards(self) -> int:
+        return self.packed.batch_size
+
+    @property
+    def num_items(self) -> int:
+        """Number of real (non-empty) items."""
+        return int(np.count_nonzero(np.diff(np.asarray(self.triangle_offsets), axis=1)))
+
+    def split(self, res: "UnionAnalysis") -> list[RegionAnalysis]:
+        """One `RegionAnalysis` per real item from `analyze_union(self)` (host).
+
+        Equal, item by item, to `lepp.analyze` of the original triangulations.
+        """
+        h = _host(res.arrays)
+        roff = _local_rows(res.region_offsets)
+        toff = np.asarray(self.triangle_offsets)
+        out = []
+        for s in range(toff.shape[0]):
+            hs = jax.tree.map(lambda x: x[s], h)
+            for k in range(toff.shape[1] - 1):
+                t0, t1 = int(toff[s, k]), int(toff[s, k + 1])
+                if t1 > t0:
+                    out.append(_trim(hs, t1 - t0, t0, int(roff[s, k]), t1))
+        return out
+
+
+# --- results ---------------------------------------------------------------
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class RegionArrays:
+    """Kernel outputs for triangulations of `T` slots; JAX arrays with leading batch axes `...`.
+
+    - `longest`: `(..., T)` int32, local index of every triangle's longest edge.
+    - `labels`: `(..., 3T)` int8, `EdgeLabel` of every half-edge.
+    - `region`: `(..., T)` int32 region ids (padding triangles: `T`).
+    - `root`: `(..., T)` int32, root triangle of every triangle's region.
+    - `num_regions`: `(...)` int32.
+    - `area`, `perimeter`: `(..., T)` float, per region (capacity `T`).
+    - `num_triangles`: `(..., T)` int32 per region.
+    - `num_vertices`: `(..., T)` int32 per region, or `None` if not asked for.
+    - `error`: `(...)` int32, non-zero if a kernel hit its cap (corrupt input).
+    """
+
+    longest: jax.Array
+    labels: jax.Array
+    region: jax.Array
+    root: jax.Array
+    num_regions: jax.Array
+    area: jax.Array
+    perimeter: jax.Array
+    num_triangles: jax.Array
+    num_vertices: jax.Array | None
+    error: jax.Array
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class UnionAnalysis:
+    """`analyze_union` output: `arrays` (a `RegionArrays` with leading axis `S`)
+    and `region_offsets` `(S, K + 1)` int32: item `k` of shard `s` owns regions
+    `[region_offsets[s, k], region_offsets[s, k + 1])`."""
+
+    arrays: RegionArrays
+    region_offsets: jax.Array
+
+
+def _local_rows(x) -> np.ndarray:
+    """The rows of a batch-sharded array this process holds, in order (all of them on one host)."""
+    if getattr(x, "is_fully_addressable", True):
+        return np.asarray(x)
+    shards = sorted(x.addressable_shards, key=lambda s: s.index[0].start or 0)
+    rows, seen = [], set()
+    for s in shards:  # replicated copies of a block appear once
+        if (s.index[0].start, s.index[0].stop) not in seen:
+            seen.add((s.index[0].start, s.index[0].stop))
+            rows.append(np.asarray(s.data))
+    return np.concatenate(rows)
+
+
+def _host(tree):
+    return jax.tree.map(_local_rows, tree)
+
+
+def _trim(h: RegionArrays, T: int, t0: int, r0: int, t1: int | None = None) -> RegionAnalysis:
+    """Item of `T` triangles at slots `[t0, t0 + T)`, regions from `r0` (host)."""
+    t1 = t0 + T if t1 is None else t1
+    root_all = h.root[t0:t1] - t0
+    region = h.region[t0:t1]
+    is_root = root_all == np.arange(T)
+    valid = region < h.region.shape[0]  # padding triangles carry the capacity
+    roots = np.flatnonzero(is_root & valid).astype(np.int32)
+    R = roots.size
+    return RegionAnalysis(
+        longest=h.longest[t0:t1],
+        labels=h.labels[3 * t0: 3 * t1],
+        region=np.where(valid, region - r0, T).astype(np.int32),
+        root=roots,
+        area=h.area[r0: r0 + R],
+        perimeter=h.perimeter[r0: r0 + R],
+        num_triangles=h.num_triangles[r0: r0 + R],
+        num_vertices=(h.num_vertices[r0: r0 + R] if h.num_vertices is not None
+                      else np.full(R, -1, np.int32)),
+    )
+
+
+# --- devices ---------------------------------------------------------------
+
+
+def batch_mesh(devices=None) -> Mesh:
+    """A 1-D `Mesh` over `devices` (default `jax.devices()`: every device of every process)."""
+    devs = jax.devices() if devices is None else list(devices)
+    if not devs:
+        raise ValueError("need at least one device")
+    return Mesh(np.asarray(devs), (BATCH_AXIS,))
+
+
+def _local_multiple(mesh: Mesh) -> int:
+    """Items per process must be a multiple of its devices in the mesh."""
+    me = jax.process_index()
+    return sum(1 for d in mesh.devices.flat if d.process_index == me)
+
+
+def shard_batch(batch, mesh: Mesh):
+    """Place a `TriangulationBatch` or `TriangulationUnion` on `mesh`, split along its batch axis.
+
+    A batch is first padded with filler items to a multiple of the mesh size
+    (a union must already have one shard per device or a multiple: build it
+    with `num_shards=mesh.size`). With several processes (`jax.distributed`),
+    each passes *its own* items (same padded shapes everywhere) and gets a
+    global array (`jax.make_array_from_process_local_data`). Host-side sizes
+    and offsets stay NumPy.
+    """
+    n = _local_multiple(mesh)
+    if n == 0:
+        raise ValueError("the mesh has no device of this process")
+    if isinstance(batch, TriangulationUnion):
+        if batch.num_shards % n:
+            raise ValueError(f"union has {batch.num_shards} shards; need a multiple of {n} "
+                             f"(build it with num_shards={n})")
+        return dataclasses.replace(batch, packed=shard_batch(batch.packed, mesh))
+    if not isinstance(batch, TriangulationBatch):
+        raise ValueError(f"expected a TriangulationBatch or TriangulationUnion, got {type(batch).__name__}")
+    B = batch.batch_size
+    batch = batch.pad_batch(-(-B // n) * n)
+    return dataclasses.replace(batch, stack=jax.tree.map(functools.partial(_put, mesh=mesh), batch.stack))
+
+
+def _put(x, mesh: Mesh):
+    """`x` split along its first axis over `mesh` (this process's rows when there are several)."""
+    sharding = NamedSharding(mesh, PartitionSpec(BATCH_AXIS))
+    if jax.process_count() == 1:
+        return jax.device_put(x, sharding)
+    return jax.make_array_from_process_local_data(sharding, np.asarray(x))
+
+
+def _check_mesh(n: int, mesh: Mesh | None, what: str) -> None:
+    if mesh is not None and n % _local_multiple(mesh):
+        raise ValueError(f"{what} ({n}) is not a multiple of the mesh's devices "
+                         f"({_local_multiple(mesh)}): place it with lepp.shard_batch first")
+
+
+# --- kernels over the batch axis ---------------------------------------------
+
+
+def _per_item(f):
+    """`f` over a leading axis: plain `f` when it has length 1 (no vmap overhead), else `vmap(f)`."""
+
+    def g(*args):
+        if args[0].shape[0] == 1:
+            return jax.tree.map(lambda x: x[None], f(*(a[0] for a in args)))
+        return jax.vmap(f)(*args)
+
+    return g
+
+
+@functools.lru_cache(maxsize=None)
+def _batched(f, mesh: Mesh | None):
+    """Jitted `f` over the batch axis, on every device of `mesh` in parallel (cached)."""
+    g = _per_item(f)
+    if mesh is not None:
+        spec = PartitionSpec(BATCH_AXIS)
+        g = jax.shard_map(g, mesh=mesh, in_specs=spec, out_specs=spec, check_vma=False)
+    return jax.jit(g)
+
+
+def _cut(twins, constrained):
+    """`Triangulation.region_twins` inside jit: constrained half-edges become boundary."""
+    return jnp.where(constrained, twins.shape[0], twins).astype(twins.dtype)
+
+
+def _error(a, b):
+    return jnp.maximum(a, b)
+
+
+def _region_offsets(root, valid, triangle_offsets):
+    """Regions are numbered by root triangle: the first region id of every item."""
+    T = root.shape[0]
+    is_root = (root == jnp.arange(T, dtype=root.dtype)) & valid
+    before = jnp.concatenate([jnp.zeros(1, jnp.int32), jnp.cumsum(is_root, dtype=jnp.int32)])
+    return before[triangle_offsets]
+
+
+def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool) -> RegionArrays:
+    """The stages of `lepp.analyze`, each jitted over the batch axis (staged: faster on XLA:CPU)."""
+
+    def run(f, *args):
+        return _batched(f, mesh)(*args)
+
+    pts, tris, twins, valid = stack.points, stack.triangles, stack.twins, stack.valid
+    cut = run(_cut, twins, stack.constrained)
+    longest = run(longest_edges, pts, tris)
+    labels = run(edge_labels, longest, cut)
+    reg = run(find_regions, longest, cut, valid)
+    area = run(region_areas, pts, tris, reg.region)
+    perim = run(region_perimeters, pts, tris, labels, reg.region)
+    ntri = run(region_triangle_counts, reg.region)
+    nver, error = None, reg.error
+    if vertex_counts:
+        nver, err = run(region_vertex_counts, pts, tris, twins, labels, reg.region)
+        error = run(_error, error, err)
+    return RegionArrays(longest, labels, reg.region, reg.root, reg.num_regions, area, perim, ntri,
+                        nver, error)
+
+
+def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,
+                  mesh: Mesh | None = None) -> RegionArrays:
+    """Labels, regions and per-region reductions of every item of a padded stack.
+
+    **Arguments:**
+
+    - `batch`: a `TriangulationBatch` (on one device, or placed with `shard_batch`).
+    - `vertex_counts`: also count distinct vertices per region.
+    - `mesh`: run each device's block of the batch on that device
+      (`jax.shard_map`); the batch size must be a multiple of `mesh.size`.
+
+    **Returns:** a `RegionArrays` with leading axis `B`; item `i` equals the
+    single-triangulation kernels on `batch.item(i)` padded to `(T, V)`. The
+    kernels run under `jax.vmap`. Jittable (per-stage jits nest). Check
+    `error` (or use `analyze_batch`, which does).
+    """
+    _check_mesh(batch.stack.triangles.shape[0], mesh, "batch size")
+    return _analyze(batch.stack, mesh, vertex_counts)
+
+
+def analyze_union(union: TriangulationUnion, *, vertex_counts: bool = True,
+                  mesh: Mesh | None = None) -> UnionAnalysis:
+    """Labels, regions and per-region reductions of a disjoint union, one kernel call per shard.
+
+    **Arguments:** as `analyze_stack`; the number of shards must be a
+    multiple of `mesh.size`.
+
+    **Returns:** a `UnionAnalysis`: per-shard `RegionArrays` over the union's
+    slots (global triangle and region ids) and each item's first region id.
+    Jittable. `union.split` turns it into per-item results.
+    """
+    _check_mesh(union.packed.stack.triangles.shape[0], mesh, "number of shards")
+    arrays = _analyze(union.packed.stack, mesh, vertex_counts)
+    offsets = union.triangle_offsets
+    offsets = jnp.asarray(offsets) if mesh is None else _put(offsets, mesh)
+    region_offsets = _batched(_region_offsets, mesh)(arrays.root, union.packed.stack.valid, offsets)
+    return UnionAnalysis(arrays, region_offsets)
+
+
+def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stack"] = "union",
+                  vertex_counts: bool = True, devices=None, num_triangles: int | None = None,
+                  num_points: int | None = None, batch_size: int | None = None,
+                  ) -> list[RegionAnalysis]:
+    """`lepp.analyze` of many triangulations at once, on every device (host driver).
+
+    **Arguments:**
+
+    - `tris`: the triangulations (any sizes).
+    - `form`: `"union"` (one disjoint union per device; fastest on CPU) or
+      `"stack"` (padded stack under `vmap`).
+    - `vertex_counts`: also count distinct vertices per region.
+    - `devices`: the devices to shard the batch over (default `jax.devices()`).
+    - `num_triangles`, `num_points`: padded shapes (default: power-of-two
+      buckets of the largest item, or union, for `"union"`).
+    - `batch_size`: `"stack"` only, pad the batch axis to this many items
+      (then to a multiple of the number of devices).
+
+    **Returns:** one `RegionAnalysis` per item, in order, equal to
+    `lepp.analyze(tri)`. Raises `KernelError` naming the first item whose
+    kernels reported an error. Single process only (see docs/jax.md for
+    several hosts).
+    """
+    tris = _as_list(tris)
+    mesh = batch_mesh(devices)
+    if jax.process_count() > 1:
+        raise ValueError("analyze_batch runs in one process; with jax.distributed use shard_batch + "
+                         "analyze_stack / analyze_union on each process's items (docs/jax.md)")
+    if form == "stack":
+        batch = shard_batch(TriangulationBatch.from_triangulations(
+            tris, num_triangles=num_triangles, num_points=num_points, batch_size=batch_size), mesh)
+        res = analyze_stack(batch, vertex_counts=vertex_counts, mesh=mesh)
+        err = np.asarray(res.error)
+        where = [f"item {i}" for i in range(err.size)]
+        out = batch.split(res)
+    elif form == "union":
+        if batch_size is not None:
+            raise ValueError("batch_size applies to form='stack' only")
+        union = shard_batch(TriangulationUnion.from_triangulations(
+            tris, num_shards=mesh.size, num_triangles=num_triangles, num_points=num_points), mesh)
+        res = analyze_union(union, vertex_counts=vertex_counts, mesh=mesh)
+        err = np.asarray(res.arrays.error)
+        K = union.triangle_offsets.shape[1] - 1
+        where = [f"items {s * K}..{min(len(tris), (s + 1) * K) - 1} (one union shard)" for s in range(err.size)]
+        out = union.split(res)
+    else:
+        raise ValueError(f"unknown form {form!r}; use 'union' or 'stack'")
+    bad = np.flatnonzero(err)
+    if bad.size:
+        b = int(bad[0])
+        raise KernelError(f"{where[b]}: a kernel did not converge (error code {int(err[b])}): "
+                          "corrupt triangulation?")
+    return out
