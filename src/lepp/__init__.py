@@ -29,6 +29,18 @@ from ._geometry import (
     group_second_moments,
     grouping_from_points,
 )
+from ._batch import (
+    RegionArrays,
+    TriangulationBatch,
+    TriangulationUnion,
+    UnionAnalysis,
+    analyze_batch,
+    analyze_stack,
+    analyze_union,
+    batch_mesh,
+    bucket_shapes,
+    shard_batch,
+)
 
 __version__ = "0.1.0"
 
@@ -62,6 +74,16 @@ __all__ = [
     "group_geometry",
     "group_boundary",
     "grouping_from_points",
+    "TriangulationBatch",
+    "TriangulationUnion",
+    "RegionArrays",
+    "UnionAnalysis",
+    "bucket_shapes",
+    "batch_mesh",
+    "shard_batch",
+    "analyze_stack",
+    "analyze_union",
+    "analyze_batch",
 ]
 
 from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, walk_successors
