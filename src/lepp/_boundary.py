@@ -23,7 +23,7 @@ import jax.numpy as jnp
 from ._fans import fan_starts, next_half_edge
 from ._pointer_jumping import max_rounds
 
-__all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "MULTIPLE_CYCLES"]
+__all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "MULTIPLE_CYCLES"]
 
 #: Error code: some group's frontier half-edges form more than one cycle.
 MULTIPLE_CYCLES = 2
@@ -71,27 +71,39 @@ def polygon_walk(triangles: jax.Array, twins: jax.Array, frontier: jax.Array, gr
 
     - `triangles`: `(T, 3)` int32; `twins`: `(3T,)` int32 (real twins).
     - `frontier`: `(3T,)` bool, the half-edges on group borders (must include
-      every half-edge whose two triangles are in different groups).
+      every half-edge whose two triangles are in different groups, and no
+      padding half-edge).
     - `group`: `(T,)` int32 group id in `[0, T)`, or `T` for padding triangles.
 
     **Returns:** `PolygonWalk`. Jittable.
     """
+    succ, err = walk_successors(twins, frontier)
+    walk = rank_walks(triangles, succ, frontier, group)
+    return dataclasses.replace(walk, error=jnp.maximum(walk.error, err))
+
+
+@jax.jit
+def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group: jax.Array) -> PolygonWalk:
+    """`polygon_walk` from precomputed walk successors (`walk_successors`). Jittable."""
     T = triangles.shape[0]
     nh = 3 * T
     h = jnp.arange(nh, dtype=jnp.int32)
     grp = jnp.repeat(group, 3, total_repeat_length=nh)
     fr = frontier & (grp < T)
-    succ, err = walk_successors(twins, fr)
+    err = jnp.int32(0)
+    length = jax.ops.segment_sum(fr.astype(jnp.int32), grp, num_segments=T)
     leader = jax.ops.segment_min(jnp.where(fr, h, nh), grp, num_segments=T)
     is_leader = fr & (leader[jnp.where(fr, grp, 0)] == h)
     stop = is_leader | ~fr
     ptr = jnp.where(stop, h, succ)
     dist = jnp.where(stop, 0, 1).astype(jnp.int32)
-    cap = max_rounds(nh)
+    # ceil(log2(longest walk)) doubling rounds reach every leader
+    longest = jnp.max(length)
+    cap = jnp.minimum(32 - jax.lax.clz(jnp.maximum(longest - 1, 1)), max_rounds(nh))
 
     def cond(s):
         r, p, d = s
-        return (r < cap) & ~jnp.all(stop[p])
+        return r < cap
 
     def body(s):
         r, p, d = s
@@ -99,7 +111,6 @@ def polygon_walk(triangles: jax.Array, twins: jax.Array, frontier: jax.Array, gr
 
     _, ptr, dist = jax.lax.while_loop(cond, body, (jnp.int32(0), ptr, dist))
     err = jnp.maximum(err, jnp.where(jnp.all(stop[ptr]), 0, MULTIPLE_CYCLES)).astype(jnp.int32)
-    length = jax.ops.segment_sum(fr.astype(jnp.int32), grp, num_segments=T)
     offsets = jnp.concatenate([jnp.zeros(1, jnp.int32), jnp.cumsum(length, dtype=jnp.int32)])
     pos = jnp.where(is_leader, 0, length[jnp.where(fr, grp, 0)] - dist)
     slot = jnp.where(fr, offsets[jnp.where(fr, grp, 0)] + pos, nh)

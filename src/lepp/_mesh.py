@@ -12,12 +12,10 @@ from typing import Iterator
 import jax.numpy as jnp
 import numpy as np
 
-from ._boundary import polygon_walk
-from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
-from ._pointer_jumping import first_marked
-from ._reductions import region_vertex_counts
+from ._boundary import rank_walks, walk_successors
+from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
-from ._repair import Criterion, repair_barriers, split_pinches
+from ._repair import Criterion, find_barriers, find_pinches, repair_barriers, separate, tree_roots
 from ._triangulation import Triangulation, _signed_double_areas
 
 __all__ = ["PolygonMesh", "mesh", "MeshError"]
@@ -124,18 +122,17 @@ def _compact_roots(parent_root: np.ndarray, valid: np.ndarray) -> np.ndarray:
     return np.where(valid, rank[parent_root], T).astype(np.int32)
 
 
-def _pinches(walk_vertices, walk_half_edges, offsets, bad_polygons) -> list[tuple[int, int]]:
-    out = []
-    for p in bad_polygons:
-        vs = walk_vertices[offsets[p] : offsets[p + 1]]
-        hs = walk_half_edges[offsets[p] : offsets[p + 1]]
-        seen = {}
-        for v, h in zip(vs.tolist(), hs.tolist()):
-            if v in seen:
-                out.append((seen[v], h))
-            else:
-                seen[v] = h
-    return out
+def _polygon_ids(region_root, parent, region, regions_changed, valid) -> np.ndarray:
+    """Compact polygon id of every triangle: region roots, re-rooted where the repair cut links."""
+    root = region_root.astype(np.int64)
+    if regions_changed.size:
+        T = root.shape[0]
+        wanted = np.zeros(T + 1, dtype=bool)
+        wanted[regions_changed] = True
+        sel = np.flatnonzero(wanted[np.minimum(region, T)])
+        root = root.copy()
+        root[sel] = tree_roots(parent, sel)
+    return _compact_roots(root, valid)
 
 
 def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle") -> PolygonMesh:
@@ -175,14 +172,15 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     times["labels_regions"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
+    points_np = np.asarray(tri.points)
     tris_np = np.asarray(tri.triangles)
     twins_np = np.asarray(tri.twins)
-    frontier = np.asarray(is_frontier(labels_np))
-    area = _signed_double_areas(np.asarray(tri.points), tris_np) / 2
-    rr = repair_barriers(np.asarray(tri.points), tris_np, twins_np, frontier, valid_np, parent_np, area, region_np, repair)
-    new_parent = rr.parent
-    final = frontier.copy()
     nh = twins_np.shape[0]
+    frontier = np.asarray(is_frontier(labels_np)) & np.repeat(valid_np, 3)
+    area = _signed_double_areas(points_np, tris_np) / 2
+    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, area, region_np, repair)
+    parent_np = rr.parent
+    final = frontier.copy()
 
     def mark(cuts):
         final[cuts] = True
@@ -190,38 +188,43 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         final[tw[tw < nh]] = True
 
     mark(rr.cut_half_edges)
+    changed = [region_np[rr.barrier // 3]] if rr.cut_half_edges.size else []
+    root_np = np.asarray(reg.root)
+    poly = _polygon_ids(root_np, parent_np, region_np, np.concatenate(changed or [np.zeros(0, np.int64)]), valid_np)
     times["repair"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
+    origin = tris_np.reshape(-1)
     while True:
-        if rr.cut_half_edges.size or repair == "none":
-            roots, err = first_marked(jnp.asarray(new_parent, jnp.int32),
-                                      jnp.asarray(new_parent == np.arange(new_parent.size)))
-            _check(err, "polygon roots")
-            poly = _compact_roots(np.asarray(roots), valid_np)
+        # barrier edges without tips first; pinches can be found once none is left
+        bar = find_barriers(twins_np, final, poly) if repair != "none" else np.zeros(0, np.int64)
+        if bar.size:
+            ends = [{int(origin[g]), int(origin[g - g % 3 + (g + 1) % 3])} for g in bar]
+            pairs = [(int(g // 3), int(twins_np[g] // 3), e) for g, e in zip(bar, ends)]
         else:
-            poly = region_np
-        final_j = jnp.asarray(final)
-        walk = polygon_walk(tris, twins, final_j, jnp.asarray(poly))
-        _check(walk.error, "boundary walk")
-        P = int(valid_np.any() and poly[valid_np].max() + 1)
-        offsets = np.asarray(walk.offsets)[: P + 1].astype(np.int64)
-        size = int(walk.size)
-        wv = np.asarray(walk.vertices)[:size]
-        wh = np.asarray(walk.half_edges)[:size]
-        if repair == "none":
-            break
-        final_labels = jnp.where(final_j, jnp.int8(EdgeLabel.FRONTIER), labels)
-        nv, err = region_vertex_counts(pts, tris, twins, final_labels, jnp.asarray(poly))
-        _check(err, "vertex counts")
-        bad = np.flatnonzero(np.asarray(nv)[:P] < np.diff(offsets))
-        if bad.size == 0:
-            break
+            final_j = jnp.asarray(final)
+            succ, err = walk_successors(twins, final_j)
+            _check(err, "fan starts")
+            if repair == "none":
+                break
+            pinches = find_pinches(tris_np, twins_np, final, poly, np.asarray(succ), tri.num_points)
+            pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
+            if not pairs:
+                break
         t1 = time.perf_counter()
-        cuts = split_pinches(_pinches(wv, wh, offsets, bad), tris_np, twins_np, final, new_parent)
+        cuts = separate(pairs, tris_np, twins_np, parent_np, area, poly)
         mark(cuts)
         rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
+        changed.append(region_np[np.array([t for x, y, _ in pairs for t in (x, y)])])
+        poly = _polygon_ids(root_np, parent_np, region_np, np.concatenate(changed), valid_np)
         times["repair"] += time.perf_counter() - t1
+    walk = rank_walks(tris, succ, final_j, jnp.asarray(poly))
+    _check(walk.error, "boundary walk")
+    P = int(poly[valid_np].max() + 1) if valid_np.any() else 0
+    offsets = np.asarray(walk.offsets)[: P + 1].astype(np.int64)
+    size = int(walk.size)
+    wv = np.asarray(walk.vertices)[:size]
+    wh = np.asarray(walk.half_edges)[:size]
     times["boundary"] = time.perf_counter() - t0
 
     tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)
@@ -235,8 +238,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         labels=labels_np,
         frontier=final,
         tips=rr.tips,
-        tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32) if repair != "none"
-        else np.bincount(tip_poly, minlength=P).astype(np.int32),
+        tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32),
         repair=repair,
         num_regions=int(reg.num_regions),
         triangulation=tri,

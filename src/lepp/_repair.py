@@ -21,9 +21,14 @@ Every round takes one tip per polygon that still has tips, for all such
 polygons at once, so the cost is (rounds) x (vectorised work over tips), with
 rounds = the largest number of tips in one polygon.
 
-Other non-simple polygons touch themselves at a single vertex (a *pinch*)
-without a barrier edge. They are split by cutting the first tree link on the
-path between the two fans that meet at the pinch, which separates them.
+Two other kinds of non-simple polygon remain after the tips are gone, and
+`separate` splits both by cutting a tree link on the path between two
+triangles that must not share a polygon:
+
+- a region that wraps around other regions and closes on itself along a
+  barrier edge with no tip (both ends on its outer walk);
+- a polygon that touches itself at a single vertex (a *pinch*) without a
+  barrier edge: two of its fans meet there.
 """
 
 from __future__ import annotations
@@ -37,7 +42,7 @@ import numpy as np
 
 from ._fans import next_half_edge
 
-__all__ = ["RepairResult", "find_tips", "repair_barriers", "split_pinches", "tree_roots", "subtree_areas"]
+__all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas"]
 
 Criterion = Literal["max-area", "middle", "none"]
 
@@ -274,41 +279,112 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, tri_area,
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
 
-def split_pinches(pinches, triangles, twins, frontier, parent) -> np.ndarray:
-    """Cut the tree so that no polygon touches itself at a vertex.
+def find_pinches(triangles, twins, frontier, group, succ, num_points: int) -> list[tuple[int, int]]:
+    """Pairs of fans of one polygon that meet at a vertex (pinches), after barrier repair.
 
-    **Arguments:** `pinches`: list of `(h1, h2)` pairs of frontier half-edges
-    leaving the same vertex in the same polygon (two fans meeting there);
-    `parent` is modified in place. **Returns:** `(C,)` int64 half-edges cut.
+    The fans around a vertex form a cycle of frontier out-half-edges (their
+    starts): clockwise from fan start `g`, the next fan's start is
+    `succ[twin[g]]`, or, on the boundary, `succ[b]` for the boundary
+    half-edge `b` ending at the vertex. Without barrier edges, neighbouring
+    fans belong to different polygons, so only vertices with at least three
+    fans can be pinches; their cycles are scanned lane by lane.
+
+    **Arguments:** NumPy `triangles` `(T, 3)`, `twins` `(3T,)`, `frontier`
+    `(3T,)` bool (no padding), `group` `(T,)` polygon ids, `succ` `(3T,)` walk
+    successors (`walk_successors`), `num_points`.
+
+    **Returns:** list of `(h_first, h_again)` frontier half-edges leaving the
+    same vertex in the same polygon, `h_first < h_again`.
     """
     nh = twins.shape[0]
+    origin = triangles.reshape(-1)
+    fr = np.flatnonzero(frontier)
+    fans = np.bincount(origin[fr], minlength=num_points)
+    bnd = fr[twins[fr] >= nh]
+    b_in = np.full(num_points, -1, dtype=np.int64)
+    b_in[origin[_next(bnd)]] = bnd
+    on_boundary = b_in >= 0
+
+    def clockwise(g):
+        tw = twins[g]
+        return succ[np.where(tw < nh, tw, b_in[origin[g]])]
+
+    v = origin[fr]
+    start = fr[fans[v] >= np.where(on_boundary[v], 3, 4)]
+    cur = clockwise(start)
+    pairs = []
+    for _ in range(int(fans.max(initial=0))):
+        if not start.size:
+            break
+        same = (group[cur // 3] == group[start // 3]) & (cur < start)
+        if same.any():
+            pairs.extend(zip(cur[same].tolist(), start[same].tolist()))
+        going = cur != start
+        start, cur = start[going], clockwise(cur[going])
+    return pairs
+
+
+def find_barriers(twins, frontier, group) -> np.ndarray:
+    """Frontier half-edges with the same polygon on both sides (barrier edges), one per edge.
+
+    After tips are repaired some remain: a region can wrap around other
+    regions and close on itself along a barrier edge whose two ends both lie
+    on its outer walk (no tip). `(B,)` int64.
+    """
+    nh = twins.shape[0]
+    fr = np.flatnonzero(frontier)
+    tw = twins[fr]
+    inner = tw < nh
+    fr, tw = fr[inner], tw[inner]
+    same = (group[fr // 3] == group[tw // 3]) & (fr < tw)
+    return fr[same]
+
+
+def separate(pairs, triangles, twins, parent, tri_area, group) -> np.ndarray:
+    """Cut tree links so that the two triangles of every pair end in different polygons.
+
+    **Arguments:** `pairs`: list of `(x, y, avoid)`: triangles `x`, `y` of one
+    polygon and a set of vertex ids whose incident edges must not be cut (a
+    cut at the pinch vertex, or at an end of a barrier edge, would leave the
+    polygon touching itself there). `parent` (the forest) is modified in
+    place; `group` is the polygon id of every triangle before these cuts.
+
+    On the tree path from `x` to `y`, the cut is the allowed link that best
+    balances the two parts, in the spirit of the max-area criterion:
+    smallest `|min(A1, A2) - A / 2|`.
+
+    **Returns:** `(C,)` int64, one half-edge of every cut edge.
+    """
     cuts = []
-    for h1, h2 in pinches:
-        fan = set()
-        x = int(h1)
-        while True:  # counter-clockwise through the fan that starts at h1
-            fan.add(x // 3)
-            y = int(twins[_prev(x)]) if twins[_prev(x)] < nh else -1
-            if y < 0 or frontier[_prev(x)]:
-                break
-            x = y
-        path1 = _ancestors(parent, int(h1) // 3)
-        path2 = _ancestors(parent, int(h2) // 3)
+    for x, y, avoid in pairs:
+        path1, path2 = _ancestors(parent, x), _ancestors(parent, y)
         if path1[-1] != path2[-1]:
-            continue  # an earlier cut already separated these fans
-        common = set(path1) & set(path2)
-        up = [t for t in path1 if t not in common]
-        lca = next(t for t in path1 if t in common)
-        down = [t for t in path2 if t not in common][::-1]
-        path = up + [lca] + down
+            continue  # an earlier cut already separated them
+        common = set(path2)
+        lca_i = next(i for i, t in enumerate(path1) if t in common)
+        lca = path1[lca_i]
+        path = path1[: lca_i + 1] + path2[: path2.index(lca)][::-1]
+        members = np.flatnonzero(group == group[x])
+        local = {int(t): i for i, t in enumerate(members)}
+        sub = subtree_areas(np.array([local[int(parent[t])] for t in members]), tri_area[members])
+        A = sub[local[path1[-1]]]
+        best, best_score = None, np.inf
         for a, b in zip(path, path[1:]):
-            if a in fan and b not in fan:
-                child = a if parent[a] == b else b
-                cuts.append(_shared_half_edge(triangles, child, int(parent[child])))
-                parent[child] = child
-                break
-        else:
-            raise AssertionError("pinch fans are not separated by a tree link")
+            child = a if parent[a] == b else b
+            he = _shared_half_edge(triangles, child, int(parent[child]))
+            ends = {int(triangles[he // 3, he % 3]), int(triangles[he // 3, (he % 3 + 1) % 3])}
+            if ends & avoid:
+                continue
+            S = sub[local[child]]
+            score = abs(min(S, A - S) - A / 2)
+            if score < best_score:
+                best, best_score = (child, he), score
+        if best is None:  # every link touches an avoided vertex: cut the middle one
+            a, b = path[len(path) // 2 - 1], path[len(path) // 2]
+            child = a if parent[a] == b else b
+            best = (child, _shared_half_edge(triangles, child, int(parent[child])))
+        parent[best[0]] = best[0]
+        cuts.append(best[1])
     return np.array(cuts, dtype=np.int64)
 
 
