@@ -1,0 +1,110 @@
+"""Batched labelling sharded over several devices: two forced host devices in a subprocess.
+
+`XLA_FLAGS=--xla_force_host_platform_device_count=2` only takes effect before
+JAX starts, hence the subprocess. The sharded run must equal the run on one
+device and `lepp.analyze` item by item, and its outputs must really live on
+both devices.
+"""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+
+import lepp
+
+SCRIPT = textwrap.dedent(
+    """
+    import sys
+    import jax
+    import numpy as np
+
+    jax.config.update("jax_enable_x64", True)
+    sys.path.insert(0, sys.argv[1])
+    import lepp
+    import triangulations as gen
+
+    devices = jax.devices()
+    assert len(devices) == 2, devices
+    rng = np.random.default_rng(8)
+    items = [lepp.Triangulation.from_points(gen.uniform_points(rng, n)) for n in (20, 80, 150, 33, 90)]
+    T, V = lepp.bucket_shapes(items)
+
+    def same(a, b):
+        for f in ("longest", "labels", "region", "root", "num_triangles", "num_vertices"):
+            np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+        np.testing.assert_allclose(a.area, b.area, rtol=1e-13, atol=1e-16)
+        np.testing.assert_allclose(a.perimeter, b.perimeter, rtol=1e-13, atol=1e-16)
+
+    for form in ("stack", "union"):
+        kw = dict(num_triangles=T, num_points=V) if form == "stack" else {}
+        multi = lepp.analyze_batch(items, form=form, **kw)
+        single = lepp.analyze_batch(items, form=form, devices=devices[:1], **kw)
+        assert len(multi) == len(single) == len(items)
+        for a, b in zip(multi, single):
+            same(a, b)
+        for a, t in zip(multi, items):
+            p = t.pad(T, V)
+            want = lepp.analyze(p)
+            np.testing.assert_array_equal(a.region, np.where(want.region[: t.num_triangles] == T,
+                                                             t.num_triangles, want.region[: t.num_triangles]))
+            np.testing.assert_allclose(a.area, want.area, rtol=1e-13)
+
+    # the outputs really are split over both devices
+    mesh = lepp.batch_mesh()
+    batch = lepp.shard_batch(lepp.TriangulationBatch.from_triangulations(items), mesh)
+    assert batch.batch_size == 6  # 5 items + 1 filler, a multiple of 2 devices
+    assert len(batch.stack.points.sharding.device_set) == 2
+    res = lepp.analyze_stack(batch, mesh=mesh)
+    assert len(res.area.sharding.device_set) == 2, res.area.sharding
+    assert {s.data.shape[0] for s in res.area.addressable_shards} == {3}
+    for a, b in zip(batch.split(res), multi):
+        same(a, b)
+
+    union = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(items, num_shards=2), mesh)
+    ures = lepp.analyze_union(union, mesh=mesh)
+    assert len(ures.arrays.region.sharding.device_set) == 2
+    assert len(ures.region_offsets.sharding.device_set) == 2
+    for a, b in zip(union.split(ures), multi):
+        same(a, b)
+
+    # a batch size that is not a multiple of the devices is refused by the jittable part
+    try:
+        lepp.analyze_stack(lepp.TriangulationBatch.from_triangulations(items), mesh=mesh)
+    except ValueError as e:
+        assert "multiple" in str(e)
+    else:
+        raise AssertionError("expected ValueError")
+    print("SHARDING-OK")
+    """
+)
+
+
+def test_two_host_devices_equal_one(tmp_path):
+    script = tmp_path / "sharded.py"
+    script.write_text(SCRIPT)
+    env = dict(os.environ)
+    env["XLA_FLAGS"] = (env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2").strip()
+    env["JAX_PLATFORMS"] = "cpu"
+    tests_dir = os.path.dirname(os.path.abspath(__file__))
+    proc = subprocess.run([sys.executable, str(script), tests_dir], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert "SHARDING-OK" in proc.stdout
+
+
+def test_one_device_mesh_in_process():
+    """The sharded code path with the devices this process has (one CPU device in the suite)."""
+    rng = np.random.default_rng(3)
+    items = [lepp.Triangulation.from_points(rng.random((n, 2))) for n in (25, 40)]
+    mesh = lepp.batch_mesh()
+    batch = lepp.shard_batch(lepp.TriangulationBatch.from_triangulations(items, num_triangles=128,
+                                                                          num_points=64), mesh)
+    assert batch.batch_size % mesh.size == 0
+    out = batch.split(lepp.analyze_stack(batch, mesh=mesh))
+    for got, t in zip(out, items):
+        want = lepp.analyze(t.pad(128, 64))
+        np.testing.assert_array_equal(got.labels, want.labels[: 3 * t.num_triangles])
+        np.testing.assert_allclose(got.area, want.area, rtol=1e-12)
