@@ -9,26 +9,45 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import warnings
 
 import numpy as np
 
 _COMMENT = re.compile(rb"#[^\n]*")
 
 
-def read_numbers(path: str) -> np.ndarray:
-    """All whitespace-separated numbers of a text file, comments removed, as float64."""
+def read_numbers(path: str, integer: bool = False) -> np.ndarray:
+    """All whitespace-separated numbers of a text file, comments removed.
+
+    Parsed in C by `np.fromstring`. Returns float64, or int64 when `integer`
+    is set and every token is an integer (otherwise float64 as well).
+    """
     try:
         with open(path, "rb") as f:
             raw = f.read()
     except OSError as e:
         raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
-    text = _COMMENT.sub(b"", raw).decode("ascii", errors="replace")
-    tokens = text.split()
-    try:
+    return parse_numbers(raw, path, integer)
+
+
+def parse_numbers(raw: bytes, path: str, integer: bool = False) -> np.ndarray:
+    """Parse the whitespace-separated numbers of `raw` (bytes; `#` comments allowed)."""
+    if b"#" in raw:
+        raw = _COMMENT.sub(b"", raw)
+    if not raw.strip():
+        return np.zeros(0, np.int64 if integer else np.float64)
+    for dtype in (np.int64, np.float64) if integer else (np.float64,):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")
+                return np.fromstring(raw, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning):
+            pass
+    tokens = raw.decode("ascii", errors="replace").split()
+    bad = next((t for t in tokens if not _is_number(t)), None)
+    if bad is None:  # np.fromstring refuses something float() accepts
         return np.array(tokens, dtype=np.float64)
-    except ValueError:
-        bad = next(t for t in tokens if not _is_number(t))
-        raise ValueError(f"{path}: not a number: {bad!r}") from None
+    raise ValueError(f"{path}: not a number: {bad!r}")
 
 
 def _is_number(tok: str) -> bool:
@@ -96,7 +115,7 @@ def read_node(path: str) -> tuple[np.ndarray, NodeIds]:
 
 def read_ele(path: str, ids: NodeIds) -> np.ndarray:
     """Read a `.ele` file of triangles: returns `(T, 3)` int64 vertex indices (0-based)."""
-    nums = read_numbers(path)
+    nums = read_numbers(path, integer=True)
     if nums.size < 3:
         raise ValueError(f"{path}: missing header line '<#triangles> <nodes per triangle> <#attributes>'")
     n, per, nattr = (int(x) for x in nums[:3])
@@ -108,7 +127,7 @@ def read_ele(path: str, ids: NodeIds) -> np.ndarray:
 
 def read_neigh(path: str, num_triangles: int, first: int) -> np.ndarray:
     """Read a `.neigh` file: `(T, 3)` int64 neighbours (0-based, -1 on the boundary)."""
-    nums = read_numbers(path)
+    nums = read_numbers(path, integer=True)
     if nums.size < 2:
         raise ValueError(f"{path}: missing header line '<#triangles> <#neighbors>'")
     n, per = int(nums[0]), int(nums[1])
