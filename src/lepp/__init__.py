@@ -102,3 +102,7 @@ __all__ += [
     "PolygonMesh",
     "mesh",
 ]
+
+from ._plot import neighbour_colouring, plot_mesh, polygon_adjacency
+
+__all__ += ["plot_mesh", "polygon_adjacency", "neighbour_colouring"]
