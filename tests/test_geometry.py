@@ -221,3 +221,20 @@ def test_vmap_over_a_padded_stack(delaunay_case):
         for a, b in zip(jax.tree.leaves(geo), jax.tree.leaves(one)):
             np.testing.assert_allclose(a[i], b, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(geo.area[1], 2.25 * geo.area[0], rtol=1e-12)
+
+
+def test_example_pipeline_runs(tmp_path):
+    """examples/jax_pipeline.py end to end on a small problem (objective printed, PNG written)."""
+    import os
+    import subprocess
+    import sys
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    out = tmp_path / "pipeline.png"
+    proc = subprocess.run([sys.executable, os.path.join(root, "examples", "jax_pipeline.py"), "--points", "60",
+                           "--outer", "2", "--inner", "4", "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    first, last = (float(v) for v in proc.stdout.split("objective ")[1].split(" (")[0].split(" -> "))
+    assert np.isfinite(first) and np.isfinite(last)
+    assert out.stat().st_size > 10_000
