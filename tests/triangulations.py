@@ -298,3 +298,34 @@ def permute(triangles: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray
 def padded(tri: "lepp.Triangulation") -> "lepp.Triangulation":
     """`tri` padded to power-of-two buckets of triangles and points (`lepp.bucket_size`)."""
     return tri.pad(lepp.bucket_size(tri.num_triangles), lepp.bucket_size(tri.num_points))
+
+
+# --- added for the polygon tests -------------------------------------------
+
+
+def random_edge_paths(triangles: np.ndarray, rng: np.random.Generator, num_paths: int, length: int) -> np.ndarray:
+    """Segments `(S, 2)` of `num_paths` random self-avoiding paths of up to `length` triangulation edges.
+
+    For `Triangulation.with_constraints`: dangling constrained polylines
+    (cracks) inside the domain, whose free ends regions can wrap around.
+    """
+    tris = np.asarray(triangles)
+    nbrs: dict[int, set[int]] = {}
+    for t in tris.tolist():
+        for k in range(3):
+            a, b = t[k], t[(k + 1) % 3]
+            nbrs.setdefault(a, set()).add(b)
+            nbrs.setdefault(b, set()).add(a)
+    segs = []
+    for _ in range(num_paths):
+        v = int(rng.choice(list(nbrs)))
+        seen = {v}
+        for _ in range(length):
+            options = sorted(nbrs[v] - seen)
+            if not options:
+                break
+            w = options[int(rng.integers(len(options)))]
+            segs.append((v, w))
+            seen.add(w)
+            v = w
+    return np.array(segs, dtype=np.int64).reshape(-1, 2)

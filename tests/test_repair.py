@@ -1,0 +1,285 @@
+"""The host repair (paper, Section 3.3) against brute force: tips, candidate fans, max-area and middle splits.
+
+Every quantity is recomputed independently in `tests/reference.py`: tips from
+the frontier edges incident to each vertex, the candidate edges by sorting the
+neighbours of the tip by clockwise angle from the barrier edge, `A1`/`A2` by
+flood-filling the triangles on both sides of each candidate, and the whole
+repair by cutting one edge at a time and recomputing everything.
+Triangulations are padded to power-of-two buckets so kernels compile rarely.
+"""
+
+import functools
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import lepp
+import reference as ref
+import triangulations as tg
+from lepp import _repair
+
+
+@functools.lru_cache(maxsize=None)
+def case(kind: str, n: int, seed: int = 0) -> lepp.Triangulation:
+    """A small test triangulation (unpadded); flipped ones have many barrier-edge tips."""
+    rng = np.random.default_rng(7000 + 31 * n + seed)
+    if kind == "uniform":
+        pts, tris = tg.delaunay(tg.uniform_points(rng, n))
+    elif kind == "clustered":
+        pts, tris = tg.delaunay(tg.clustered_points(rng, n, clusters=3, spread=0.05))
+    elif kind == "flipped":
+        pts, tris = tg.delaunay(tg.uniform_points(rng, n))
+        tris = tg.random_flips(pts, tris, rng, len(tris) // 5)  # heavy flipping leaves few tips
+    elif kind == "ear":
+        pts = tg.star_polygon(rng, n, irregularity=0.7)
+        tris = tg.ear_clipping(pts)
+    else:
+        raise ValueError(kind)
+    return lepp.Triangulation.from_arrays(pts, tris)
+
+
+CASES = [("uniform", 300, 0), ("uniform", 300, 1), ("clustered", 300, 0), ("flipped", 300, 0), ("flipped", 300, 1), ("ear", 80, 0)]
+
+
+@functools.lru_cache(maxsize=None)
+def region_state(kind, n, seed):
+    """Kernel outputs the repair starts from, on the padded triangulation, as NumPy arrays."""
+    tri = case(kind, n, seed)
+    p = tg.padded(tri)
+    pts, tris, tw = jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins)
+    longest = lepp.longest_edges(pts, tris)
+    labels = np.asarray(lepp.edge_labels(longest, tw))
+    reg = lepp.find_regions(longest, tw, jnp.asarray(p.valid))
+    parent = np.asarray(lepp.region_parents(longest, tw)).astype(np.int64)
+    frontier = np.asarray(lepp.is_frontier(labels)) & np.repeat(np.asarray(p.valid), 3)
+    area = np.concatenate([ref.triangle_area_list(tri.points, tri.triangles), np.zeros(p.num_triangles - tri.num_triangles)])
+    return tri, p, labels, np.asarray(reg.region), parent, frontier, area
+
+
+def test_cases_have_tips():
+    total = 0
+    for c in CASES:
+        tri, p, labels, region, parent, frontier, area = region_state(*c)
+        total += len(_repair.find_tips(p.points, p.triangles, p.twins, frontier)[0])
+    assert total > 40  # the brute-force comparisons below are not vacuous
+
+
+# --- tips -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_find_tips_matches_reference(kind, n, seed):
+    tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
+    T = tri.num_triangles
+    tips, barrier = _repair.find_tips(p.points, p.triangles, p.twins, frontier)
+    expected = ref.tips_of_frontier(tri.triangles, ref.is_frontier_label(labels[: 3 * T]), tri.num_points)
+    np.testing.assert_array_equal(tips, expected)
+    # the barrier half-edge leaves the tip, is an interior frontier edge, and both sides are one region
+    tris = np.asarray(tri.triangles)
+    tw = ref.twins(tris)
+    for v, h in zip(tips.tolist(), barrier.tolist()):
+        assert tris[h // 3, h % 3] == v and frontier[h]
+        assert tw[h] is not None and region[h // 3] == region[tw[h] // 3]
+
+
+# --- subtree areas and roots --------------------------------------------------
+
+
+def random_forest(rng, n, roots):
+    """A random forest on `n` nodes (random labels), `roots` of them roots."""
+    perm = rng.permutation(n)
+    par = np.arange(n)
+    for k in range(roots, n):
+        par[perm[k]] = perm[rng.integers(0, k)]
+    return par
+
+
+@pytest.mark.parametrize("n,roots", [(1, 1), (7, 1), (200, 1), (500, 13), (300, 300)])
+def test_subtree_areas_match_dfs(n, roots):
+    rng = np.random.default_rng(n + roots)
+    par = random_forest(rng, n, roots)
+    w = rng.random(n)
+    np.testing.assert_allclose(_repair.subtree_areas(par, w), ref.subtree_sums(par, w), rtol=1e-12)
+    nodes = rng.integers(0, n, size=min(n, 50))
+    expect = [ref.first_marked(par, par == np.arange(n))[i] for i in nodes]
+    np.testing.assert_array_equal(_repair.tree_roots(par, nodes), expect)
+
+
+def test_subtree_areas_of_a_path():
+    par = np.concatenate([[0], np.arange(999)])  # 0 <- 1 <- 2 <- ... <- 999 (deep tree)
+    w = np.ones(1000)
+    np.testing.assert_allclose(_repair.subtree_areas(par, w), 1000 - np.arange(1000))
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES[:4])
+def test_subtree_areas_of_regions(kind, n, seed):
+    tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
+    T = tri.num_triangles
+    sub = _repair.subtree_areas(parent, area)
+    np.testing.assert_allclose(sub, ref.subtree_sums(parent, area), rtol=1e-12, atol=1e-15)
+    # the root's subtree is its whole region
+    roots = np.flatnonzero(parent[:T] == np.arange(T))
+    np.testing.assert_allclose(sub[roots], np.bincount(region[:T], weights=area[:T])[region[roots]], rtol=1e-12)
+
+
+# --- candidates and the split choice ------------------------------------------
+
+
+def tip_setup(state):
+    tri, p, labels, region, parent, frontier, area = state
+    T = tri.num_triangles
+    twins = np.asarray(p.twins).astype(np.int64)
+    tips, barrier = _repair.find_tips(p.points, p.triangles, p.twins, frontier)
+    fans = _repair.tip_fans(twins, parent, barrier)
+    sub = _repair.subtree_areas(parent, area)
+    root = _repair.tree_roots(parent, barrier // 3)
+    _, inv, cnt = np.unique(root, return_inverse=True, return_counts=True)
+    b = cnt[inv]
+    fr_real = ref.is_frontier_label(labels[: 3 * T])
+    return tri, tips, fans, sub, root, b, fr_real
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_tip_fans_are_the_internal_edges_clockwise(kind, n, seed):
+    state = region_state(kind, n, seed)
+    tri, tips, fans, sub, root, b, fr_real = tip_setup(state)
+    parent = state[4]
+    tris = np.asarray(tri.triangles)
+    tw = ref.twins(tris)
+    for i, v in enumerate(tips.tolist()):
+        _, cands = ref.clockwise_candidates(tri.points, tris, fr_real, v)
+        m = int(fans.count[i])
+        he = fans.half_edges[i, :m]
+        assert m == len(cands) and (fans.half_edges[i, m:] == -1).all()
+        assert (tris[he // 3, he % 3] == v).all()
+        np.testing.assert_array_equal(tris[he // 3, (he % 3 + 1) % 3], cands)
+        # child: the triangle on the far side of the tree link that the candidate edge is
+        for h, c in zip(he.tolist(), fans.child[i, :m].tolist()):
+            t1, t2 = h // 3, tw[h] // 3
+            assert c in (t1, t2) and parent[c] == (t2 if c == t1 else t1)
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_max_area_choice_matches_brute_force(kind, n, seed):
+    state = region_state(kind, n, seed)
+    tri, tips, fans, sub, root, b, fr_real = tip_setup(state)
+    tris = np.asarray(tri.triangles)
+    rows = np.arange(tips.size)
+    col = _repair.choose_split(fans, rows, sub, sub[root], b, "max-area")
+    for i, v in enumerate(tips.tolist()):
+        cands, delta, choice = ref.max_area_split(tri.points, tris, fr_real, v, int(b[i]))
+        np.testing.assert_allclose(_repair.delta_areas(fans, i, sub, sub[root[i]], int(b[i])), delta, rtol=1e-9, atol=1e-13)
+        got = int(tris[fans.half_edges[i, col[i]] // 3, (fans.half_edges[i, col[i]] % 3 + 1) % 3])
+        if got != cands[choice]:  # only a floating-point tie in dA may pick a neighbour
+            assert np.isclose(delta[list(cands).index(got)], delta[choice], rtol=1e-9), (v, cands, delta, got)
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_middle_choice_is_the_middle_candidate(kind, n, seed):
+    state = region_state(kind, n, seed)
+    tri, tips, fans, sub, root, b, fr_real = tip_setup(state)
+    tris = np.asarray(tri.triangles)
+    col = _repair.choose_split(fans, np.arange(tips.size), sub, sub[root], b, "middle")
+    for i, v in enumerate(tips.tolist()):
+        _, cands = ref.clockwise_candidates(tri.points, tris, fr_real, v)
+        h = fans.half_edges[i, col[i]]
+        assert tris[h // 3, (h % 3 + 1) % 3] == cands[len(cands) // 2]
+
+
+def test_max_area_stops_at_the_first_increase():
+    """`choose_split` on hand-made candidate areas: the paper's Figure 6 rule, ties and the last candidate."""
+    fans = _repair.TipFans(np.arange(5)[None].repeat(4, 0), np.arange(5)[None].repeat(4, 0), np.full(4, 5))
+    A, b = 12.0, np.array([1, 1, 1, 1])  # A_opt = 6
+    cases = {
+        0: [1.0, 2.0, 3.0, 7.0, 9.0],  # dA = 5, 4, 3, 1, 3: stop at index 3
+        1: [1.0, 1.0, 1.0, 1.0, 1.0],  # constant: the first
+        2: [0.5, 1.0, 2.0, 3.0, 5.0],  # always decreasing: the last
+        3: [6.0, 1.0, 1.0, 1.0, 1.0],  # dA = 0 first: the first
+    }
+    rows = np.arange(4)
+    sub = np.zeros(20)
+    for r, s in cases.items():
+        fans.child[r] = np.arange(5) + 5 * r
+        sub[5 * r : 5 * r + 5] = s
+    np.testing.assert_array_equal(_repair.choose_split(fans, rows, sub, np.full(4, A), b, "max-area"), [3, 0, 4, 0])
+    # min(A1, A2): a subtree larger than half counts by its complement (11 -> 1, dA 5)
+    sub[0:5] = [11.0, 2.0, 3.0, 9.5, 9.0]  # dA = 5, 4, 3, 3.5, 3: stop at index 2
+    np.testing.assert_array_equal(_repair.choose_split(fans, rows[:1], sub, np.full(1, A), b[:1], "max-area"), [2])
+
+
+# --- the whole repair against a one-cut-at-a-time simulation --------------------
+
+
+def no_pinch(triangles, frontier):
+    """Whether no group of triangles (across non-frontier edges) touches itself at a vertex."""
+    comp = ref.frontier_components(triangles, frontier)
+    tris = np.asarray(triangles)
+    per = {}
+    for h in np.flatnonzero(frontier).tolist():
+        key = (int(comp[h // 3]), int(tris[h // 3, h % 3]))
+        per[key] = per.get(key, 0) + 1
+    return max(per.values()) == 1
+
+
+@pytest.mark.parametrize("criterion", ["max-area", "middle"])
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_repair_matches_simulation(kind, n, seed, criterion):
+    tri, p, labels, region, *_ = region_state(kind, n, seed)
+    T = tri.num_triangles
+    m = lepp.mesh(p, repair=criterion)
+    fr_regions = ref.is_frontier_label(labels[: 3 * T])
+    fr = ref.repair_reference(tri.points, tri.triangles, fr_regions, criterion)
+    expected = ref.frontier_components(tri.triangles, fr)
+    got = ref.canonical(m.polygon_of_triangle[:T])
+    if no_pinch(tri.triangles, fr):
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_array_equal(m.frontier[: 3 * T], fr)
+    else:  # pinch splitting may cut more: the mesh refines the simulation
+        assert np.unique(got * (T + 1) + expected).size == got.max() + 1
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES[:2])
+def test_repair_none_cuts_nothing(kind, n, seed):
+    tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
+    rr = _repair.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins).astype(np.int64),
+                                 frontier, np.asarray(p.valid), parent, area, region, "none")
+    assert rr.cut_half_edges.size == 0
+    np.testing.assert_array_equal(rr.parent, parent)
+    T = tri.num_triangles
+    np.testing.assert_array_equal(rr.tips, ref.tips_of_frontier(tri.triangles, frontier[: 3 * T], tri.num_points))
+
+
+def test_repair_barriers_rejects_unknown_criterion():
+    tri, p, labels, region, parent, frontier, area = region_state(*CASES[0])
+    with pytest.raises(ValueError, match="criterion"):
+        _repair.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins),
+                                frontier, np.asarray(p.valid), parent, area, region, "largest")
+
+
+# --- a polygon touching itself at a vertex without a barrier edge (a pinch) ---------
+
+
+@functools.lru_cache(maxsize=None)
+def pinch_case() -> lepp.Triangulation:
+    """2000 clustered points whose barrier repair leaves a pinch (found by search; checked below)."""
+    rng = np.random.default_rng(8)
+    pts, tris = tg.delaunay(tg.clustered_points(rng, 2000))
+    return lepp.Triangulation.from_arrays(pts, tris)
+
+
+def test_pinch_left_by_the_barrier_repair_is_split():
+    tri = pinch_case()
+    T = tri.num_triangles
+    m = lepp.mesh(tg.padded(tri), repair="max-area")
+    fr = ref.repair_reference(tri.points, tri.triangles, ref.is_frontier_label(m.labels[: 3 * T]), "max-area")
+    assert not no_pinch(tri.triangles, fr), "precondition: the tip repair alone leaves a pinch"
+    assert ref.tips_of_frontier(tri.triangles, fr, tri.num_points).size == 0
+    bad = ref.polygon_mesh_violations(m, tri.points, tri.triangles, repaired=True)
+    assert not bad, "\n".join(bad[:5])
+    # the mesh refines the tip repair by exactly the extra cuts it made
+    got = ref.canonical(m.polygon_of_triangle[:T])
+    sim = ref.frontier_components(tri.triangles, fr)
+    assert np.unique(got * (T + 1) + sim).size == got.max() + 1
+    assert got.max() > sim.max()
+    assert (m.frontier[: 3 * T] | ~fr).all()
