@@ -37,7 +37,8 @@ def fan_starts(twins: jax.Array, frontier: jax.Array):
     """Fan start of every half-edge (itself if it is a frontier half-edge).
 
     **Arguments:** `twins` `(3T,)` int32 (sentinel `3T`); `frontier` `(3T,)` bool.
-    Boundary half-edges must be frontier.
+    Boundary half-edges always end a chain (they are frontier edges; padding
+    half-edges, which are boundary too, may be left out of `frontier`).
 
     **Returns:** `(start, error)`: `(3T,)` int32 and the int32 error code of
     `first_marked` (non-zero if some vertex has no frontier edge at all, which
@@ -45,5 +46,7 @@ def fan_starts(twins: jax.Array, frontier: jax.Array):
     """
     nh = twins.shape[0]
     h = jnp.arange(nh, dtype=jnp.int32)
-    succ = jnp.where(twins >= nh, h, next_half_edge(twins))
-    return first_marked(succ.astype(jnp.int32), frontier)
+    boundary = twins >= nh
+    succ = jnp.where(boundary, h, next_half_edge(twins))
+    # boundary half-edges end every chain, also where `frontier` masks them out (padding)
+    return first_marked(succ.astype(jnp.int32), frontier | boundary)

@@ -203,8 +203,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
             pairs = [(int(g // 3), int(twins_np[g] // 3), e) for g, e in zip(bar, ends)]
         else:
             final_j = jnp.asarray(final)
-            # padding half-edges (boundary twins, never frontier) count as fan ends, else no fan ends
-            succ, err = walk_successors(twins, jnp.asarray(final | ~np.repeat(valid_np, 3)))
+            succ, err = walk_successors(twins, final_j)
             _check(err, "fan starts")
             if repair == "none":
                 break
