@@ -2,9 +2,9 @@
 
 References here are written independently of the kernels: the polygon
 (shoelace) formulas for area, centroid and second moments applied to every
-triangle as a closed 3-gon and summed per group with `np.add.at`; the kernels
-use the symmetric vertex formulas instead. The structured grid is an exact
-oracle (every square is one region).
+triangle as a closed 3-gon and summed per group, or to the vertex loops of
+the polygons of `lepp.mesh`; the kernels use the symmetric vertex formulas
+instead. The structured grid is an exact oracle (every square is one region).
 """
 
 import jax
@@ -16,35 +16,51 @@ import lepp
 import triangulations as gen
 
 
+def shoelace_integrals(poly):
+    """`[A, ∫x, ∫y, ∫y², ∫x², ∫xy]` of a closed polygon by the shoelace (Green) formulas."""
+    p = np.asarray(poly, dtype=np.float64)
+    x0, y0 = p[:, 0], p[:, 1]
+    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
+    cr = x0 * y1 - x1 * y0
+    return np.array([
+        cr.sum() / 2,
+        ((x0 + x1) * cr).sum() / 6,
+        ((y0 + y1) * cr).sum() / 6,
+        ((y0 * y0 + y0 * y1 + y1 * y1) * cr).sum() / 12,
+        ((x0 * x0 + x0 * x1 + x1 * x1) * cr).sum() / 12,
+        ((x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * cr).sum() / 24,
+    ])
+
+
+def derived(I, perim):
+    """Area, centroid, perimeter, moments about origin and centroid from summed integrals `(G, 6)`."""
+    A = I[:, 0]
+    nz = A != 0
+    cx = np.where(nz, I[:, 1] / np.where(nz, A, 1), 0)
+    cy = np.where(nz, I[:, 2] / np.where(nz, A, 1), 0)
+    origin = I[:, 3:6]
+    central = np.stack([I[:, 3] - A * cy**2, I[:, 4] - A * cx**2, I[:, 5] - A * cx * cy], axis=1)
+    return A, np.stack([cx, cy], axis=1), perim, origin, central
+
+
 def shoelace_reference(points, triangles, group, boundary, G):
-    """Per-group area, centroid, perimeter, (Ixx, Iyy, Ixy) about origin and centroid."""
+    """Per-group values: every triangle as a closed 3-gon, integrals summed per group."""
     p = np.asarray(points, dtype=np.float64)
-    area, cx, cy = np.zeros(G), np.zeros(G), np.zeros(G)
-    ixx, iyy, ixy = np.zeros(G), np.zeros(G), np.zeros(G)
-    perim = np.zeros(G)
     tris = np.asarray(triangles)
-    keep = (group >= 0) & (group < G)
-    for t in np.flatnonzero(keep):
-        g = group[t]
-        poly = p[tris[t]]
+    I, perim = np.zeros((G, 6)), np.zeros(G)
+    for t in np.flatnonzero((group >= 0) & (group < G)):
+        I[group[t]] += shoelace_integrals(p[tris[t]])
         for j in range(3):
-            (x0, y0), (x1, y1) = poly[j], poly[(j + 1) % 3]
-            cr = x0 * y1 - x1 * y0
-            area[g] += cr / 2
-            cx[g] += (x0 + x1) * cr / 6
-            cy[g] += (y0 + y1) * cr / 6
-            ixx[g] += (y0 * y0 + y0 * y1 + y1 * y1) * cr / 12
-            iyy[g] += (x0 * x0 + x0 * x1 + x1 * x1) * cr / 12
-            ixy[g] += (x0 * y1 + 2 * x0 * y0 + 2 * x1 * y1 + x1 * y0) * cr / 24
             if boundary[3 * t + j]:
-                perim[g] += np.hypot(x1 - x0, y1 - y0)
-    nz = area != 0
-    cx[nz] /= area[nz]
-    cy[nz] /= area[nz]
-    cx[~nz] = cy[~nz] = 0
-    origin = np.stack([ixx, iyy, ixy], axis=1)
-    central = np.stack([ixx - area * cy**2, iyy - area * cx**2, ixy - area * cx * cy], axis=1)
-    return area, np.stack([cx, cy], axis=1), perim, origin, central
+                perim[group[t]] += np.hypot(*(p[tris[t, (j + 1) % 3]] - p[tris[t, j]]))
+    return derived(I, perim)
+
+
+def polygon_reference(polys):
+    """Per-polygon values from the vertex loops themselves."""
+    I = np.array([shoelace_integrals(q) for q in polys])
+    perim = np.array([np.hypot(*(np.roll(q, -1, axis=0) - q).T).sum() for q in polys])
+    return derived(I, perim)
 
 
 def fd_jacobian(f, x, eps=1e-6):
@@ -122,6 +138,30 @@ def test_values_match_shoelace_reference(delaunay_case, grouping):
     np.testing.assert_array_equal(
         lepp.group_second_moments(tri.points, tri.triangles, group, G, about="centroid"),
         geo.central_moments)
+
+
+def test_polygons_of_a_mesh_match_polygon_shoelace():
+    """Grouping by `PolygonMesh.polygon_of_triangle` with its `frontier`: every polygon's
+    geometry equals the shoelace formulas over its CSR vertex loop."""
+    rng = np.random.default_rng(1)
+    tri = gen.padded(lepp.Triangulation.from_points(gen.uniform_points(rng, 80) * 3 - 1))
+    m = lepp.mesh(tri)
+    P = m.num_polygons
+    G = lepp.bucket_size(P)
+    geo = lepp.group_geometry(tri.points, tri.triangles, jnp.asarray(m.polygon_of_triangle),
+                              jnp.asarray(m.frontier), num_groups=G)
+    area, cen, per, mom, cmom = polygon_reference(
+        [m.points[m.vertices[m.offsets[i]: m.offsets[i + 1]]] for i in range(P)])
+    np.testing.assert_allclose(geo.area[:P], area, rtol=1e-12)
+    np.testing.assert_allclose(geo.centroid[:P], cen, rtol=1e-11, atol=1e-13)
+    np.testing.assert_allclose(geo.perimeter[:P], per, rtol=1e-12)
+    np.testing.assert_allclose(geo.moments[:P], mom, rtol=1e-11, atol=1e-13)
+    np.testing.assert_allclose(geo.central_moments[:P], cmom, rtol=1e-9, atol=1e-13)
+    # polygons are simple: their borders between groups are exactly the frontier
+    # (no barrier edge is left after repair)
+    np.testing.assert_array_equal(
+        np.asarray(lepp.group_boundary(jnp.asarray(tri.twins), jnp.asarray(m.polygon_of_triangle)))[
+            np.repeat(tri.valid, 3)], m.frontier[np.repeat(tri.valid, 3)])
 
 
 def test_group_boundary_against_python():
