@@ -106,3 +106,31 @@ __all__ += [
 from ._plot import neighbour_colouring, plot_mesh, polygon_adjacency
 
 __all__ += ["plot_mesh", "polygon_adjacency", "neighbour_colouring"]
+
+from ._voronoi import VoronoiCells, unit_square, voronoi_cells
+from ._stats import PAPER_TABLE1, StatsTable, polygon_convexity, random_points, stats_table, table_row, table_rows
+
+__all__ += ["VoronoiCells", "voronoi_cells", "unit_square", "PAPER_TABLE1", "StatsTable", "polygon_convexity",
+            "random_points", "stats_table", "table_row", "table_rows"]
+
+from ._pslg import PSLG, Domain, mesh_domain, read_poly, triangulate_pslg, write_poly
+from ._quality import METRICS, PolygonQuality, kernel_areas, polygon_quality
+from ._formats import Polygons, polygon_cell_data, read_polygons, read_triangulation, write_mesh
+
+__all__ += [
+    "PSLG",
+    "Domain",
+    "read_poly",
+    "write_poly",
+    "triangulate_pslg",
+    "mesh_domain",
+    "METRICS",
+    "PolygonQuality",
+    "polygon_quality",
+    "kernel_areas",
+    "Polygons",
+    "read_polygons",
+    "read_triangulation",
+    "write_mesh",
+    "polygon_cell_data",
+]
