@@ -104,3 +104,26 @@ def triangulations(max_points: int = 200) -> st.SearchStrategy[lepp.Triangulatio
         flipped_triangulations(max_points=max_points),
         polygon_triangulations(),
     )
+
+
+# --- added for the polygon properties ------------------------------------------
+
+
+@st.composite
+def lightly_flipped_triangulations(draw, kinds=("uniform", "clustered"), min_points: int = 60, max_points: int = 250) -> lepp.Triangulation:
+    """Delaunay after a few random flips (at most T/4): still many barrier-edge tips (heavy flipping leaves few)."""
+    pts = draw(point_sets(kinds, max_points))
+    assume(len(pts) >= min_points)
+    pts, tris = tg.delaunay(pts)
+    rng = np.random.default_rng(draw(seeds))
+    flips = int(draw(st.floats(0.0, 0.25)) * len(tris))
+    return lepp.Triangulation.from_arrays(pts, tg.random_flips(pts, tris, rng, flips))
+
+
+@st.composite
+def constrained_triangulations(draw, max_points: int = 200) -> lepp.Triangulation:
+    """A Delaunay triangulation with random dangling polylines of its edges marked constrained (cracks)."""
+    pts, tris = tg.delaunay(draw(point_sets(("uniform", "clustered", "integer"), max_points)))
+    rng = np.random.default_rng(draw(seeds))
+    segs = tg.random_edge_paths(tris, rng, draw(st.integers(1, 6)), draw(st.integers(1, 10)))
+    return lepp.Triangulation.from_arrays(pts, tris).with_constraints(segs)

@@ -656,3 +656,15 @@ def polygon_mesh_violations(mesh, points, triangles, repaired: bool) -> list[str
         if left.size:
             bad.append(f"tips remain after repair: {left[:5].tolist()}")
     return bad
+
+
+def has_pinch(triangles, frontier) -> bool:
+    """Whether some group of triangles (joined across non-frontier edges) has two frontier edges leaving one vertex.
+
+    Without barrier edges that is a polygon touching itself at a vertex.
+    """
+    comp = frontier_components(triangles, frontier)
+    tris = np.asarray(triangles)
+    h = np.flatnonzero(frontier)
+    key = comp[h // 3].astype(np.int64) * (int(tris.max()) + 1) + tris[h // 3, h % 3]
+    return np.unique(key).size < key.size

@@ -44,8 +44,11 @@ CASES = [("uniform", 300, 0), ("uniform", 300, 1), ("clustered", 300, 0), ("flip
 
 @functools.lru_cache(maxsize=None)
 def region_state(kind, n, seed):
+    return region_state_of(case(kind, n, seed))
+
+
+def region_state_of(tri: lepp.Triangulation):
     """Kernel outputs the repair starts from, on the padded triangulation, as NumPy arrays."""
-    tri = case(kind, n, seed)
     p = tg.padded(tri)
     pts, tris, tw = jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins)
     longest = lepp.longest_edges(pts, tris)
@@ -160,31 +163,29 @@ def test_tip_fans_are_the_internal_edges_clockwise(kind, n, seed):
             assert c in (t1, t2) and parent[c] == (t2 if c == t1 else t1)
 
 
-@pytest.mark.parametrize("kind,n,seed", CASES)
-def test_max_area_choice_matches_brute_force(kind, n, seed):
-    state = region_state(kind, n, seed)
+def check_tip_choices(state, criterion: str) -> int:
+    """`choose_split` at every tip of the regions against the brute force; returns the number of tips."""
     tri, tips, fans, sub, root, b, fr_real = tip_setup(state)
     tris = np.asarray(tri.triangles)
-    rows = np.arange(tips.size)
-    col = _repair.choose_split(fans, rows, sub, sub[root], b, "max-area")
+    col = _repair.choose_split(fans, np.arange(tips.size), sub, sub[root], b, criterion)
     for i, v in enumerate(tips.tolist()):
+        h = fans.half_edges[i, col[i]]
+        got = int(tris[h // 3, (h % 3 + 1) % 3])
+        if criterion == "middle":
+            _, cands = ref.clockwise_candidates(tri.points, tris, fr_real, v)
+            assert got == cands[len(cands) // 2]
+            continue
         cands, delta, choice = ref.max_area_split(tri.points, tris, fr_real, v, int(b[i]))
         np.testing.assert_allclose(_repair.delta_areas(fans, i, sub, sub[root[i]], int(b[i])), delta, rtol=1e-9, atol=1e-13)
-        got = int(tris[fans.half_edges[i, col[i]] // 3, (fans.half_edges[i, col[i]] % 3 + 1) % 3])
         if got != cands[choice]:  # only a floating-point tie in dA may pick a neighbour
-            assert np.isclose(delta[list(cands).index(got)], delta[choice], rtol=1e-9), (v, cands, delta, got)
+            assert np.isclose(delta[cands.index(got)], delta[choice], rtol=1e-9), (v, cands, delta, got)
+    return tips.size
 
 
+@pytest.mark.parametrize("criterion", ["max-area", "middle"])
 @pytest.mark.parametrize("kind,n,seed", CASES)
-def test_middle_choice_is_the_middle_candidate(kind, n, seed):
-    state = region_state(kind, n, seed)
-    tri, tips, fans, sub, root, b, fr_real = tip_setup(state)
-    tris = np.asarray(tri.triangles)
-    col = _repair.choose_split(fans, np.arange(tips.size), sub, sub[root], b, "middle")
-    for i, v in enumerate(tips.tolist()):
-        _, cands = ref.clockwise_candidates(tri.points, tris, fr_real, v)
-        h = fans.half_edges[i, col[i]]
-        assert tris[h // 3, (h % 3 + 1) % 3] == cands[len(cands) // 2]
+def test_choice_at_every_tip_matches_brute_force(kind, n, seed, criterion):
+    check_tip_choices(region_state(kind, n, seed), criterion)
 
 
 def test_max_area_stops_at_the_first_increase():
@@ -211,17 +212,6 @@ def test_max_area_stops_at_the_first_increase():
 # --- the whole repair against a one-cut-at-a-time simulation --------------------
 
 
-def no_pinch(triangles, frontier):
-    """Whether no group of triangles (across non-frontier edges) touches itself at a vertex."""
-    comp = ref.frontier_components(triangles, frontier)
-    tris = np.asarray(triangles)
-    per = {}
-    for h in np.flatnonzero(frontier).tolist():
-        key = (int(comp[h // 3]), int(tris[h // 3, h % 3]))
-        per[key] = per.get(key, 0) + 1
-    return max(per.values()) == 1
-
-
 @pytest.mark.parametrize("criterion", ["max-area", "middle"])
 @pytest.mark.parametrize("kind,n,seed", CASES)
 def test_repair_matches_simulation(kind, n, seed, criterion):
@@ -232,7 +222,7 @@ def test_repair_matches_simulation(kind, n, seed, criterion):
     fr = ref.repair_reference(tri.points, tri.triangles, fr_regions, criterion)
     expected = ref.frontier_components(tri.triangles, fr)
     got = ref.canonical(m.polygon_of_triangle[:T])
-    if no_pinch(tri.triangles, fr):
+    if not ref.has_pinch(tri.triangles, fr):
         np.testing.assert_array_equal(got, expected)
         np.testing.assert_array_equal(m.frontier[: 3 * T], fr)
     else:  # pinch splitting may cut more: the mesh refines the simulation
@@ -273,7 +263,7 @@ def test_pinch_left_by_the_barrier_repair_is_split():
     T = tri.num_triangles
     m = lepp.mesh(tg.padded(tri), repair="max-area")
     fr = ref.repair_reference(tri.points, tri.triangles, ref.is_frontier_label(m.labels[: 3 * T]), "max-area")
-    assert not no_pinch(tri.triangles, fr), "precondition: the tip repair alone leaves a pinch"
+    assert ref.has_pinch(tri.triangles, fr), "precondition: the tip repair alone leaves a pinch"
     assert ref.tips_of_frontier(tri.triangles, fr, tri.num_points).size == 0
     bad = ref.polygon_mesh_violations(m, tri.points, tri.triangles, repaired=True)
     assert not bad, "\n".join(bad[:5])
