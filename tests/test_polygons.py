@@ -29,8 +29,10 @@ REPAIRS = ["max-area", "middle", "none"]
 def case(kind: str, n: int) -> lepp.Triangulation:
     """A named test triangulation with about `n` points (unpadded)."""
     rng = np.random.default_rng(zlib.crc32(f"{kind}-{n}".encode()))
-    if kind == "uniform":
+    if kind in ("uniform", "uniform-f32"):
         pts, tris = tg.delaunay(tg.uniform_points(rng, n))
+        if kind == "uniform-f32":  # float32 points stay float32 through the pipeline
+            return lepp.Triangulation.from_arrays(pts.astype(np.float32), tris)
     elif kind == "clustered":
         pts, tris = tg.delaunay(tg.clustered_points(rng, n, clusters=5, spread=0.02))
     elif kind == "grid-jitter":
@@ -65,7 +67,7 @@ def case(kind: str, n: int) -> lepp.Triangulation:
 
 SMALL = [("uniform", 40), ("uniform", 400), ("clustered", 400), ("grid-jitter", 400), ("grid-exact", 400),
          ("integer", 150), ("hex", 225), ("hex-near", 225), ("flipped", 400), ("flipped-light", 400),
-         ("ear", 100), ("cdt", 100), ("ear-flipped", 100), ("constrained", 400)]
+         ("ear", 100), ("cdt", 100), ("ear-flipped", 100), ("constrained", 400), ("uniform-f32", 400)]
 MEDIUM = [("uniform", 3000), ("clustered", 3000), ("flipped-light", 2000)]
 
 
@@ -83,6 +85,7 @@ def test_mesh_invariants(kind, n, repair):
     assert not bad, "\n".join(bad[:10])
     assert m.repair == repair and m.vertices.dtype == np.int32 and m.offsets.dtype == np.int64
     assert m.polygon_of_triangle.dtype == np.int32 and m.tips.dtype == np.int32
+    assert m.points.dtype == tri.points.dtype
     # areas() and sizes agree with the plain shoelace and the CSR lengths
     shoe = [ref.shoelace(tri.points[m.polygon(i)]) for i in range(len(m))]
     np.testing.assert_allclose(m.areas(), shoe, rtol=1e-12, atol=1e-15)
@@ -300,3 +303,11 @@ def test_mesh_from_points_and_padding():
 def test_unknown_repair_is_a_value_error():
     with pytest.raises(ValueError, match="repair"):
         lepp.mesh(case("uniform", 40), repair="biggest")
+
+
+@pytest.mark.parametrize("repair", REPAIRS)
+def test_single_triangle(repair):
+    tri = lepp.Triangulation.from_arrays(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), [[0, 1, 2]])
+    m = lepp.mesh(tg.padded(tri), repair=repair)
+    assert m.num_polygons == 1 and m.num_tips == 0
+    assert not ref.polygon_mesh_violations(m, tri.points, tri.triangles, repaired=True)
