@@ -7,11 +7,13 @@ both devices.
 """
 
 import os
+import socket
 import subprocess
 import sys
 import textwrap
 
 import numpy as np
+import pytest
 
 import lepp
 
@@ -108,3 +110,77 @@ def test_one_device_mesh_in_process():
         want = lepp.analyze(t.pad(128, 64))
         np.testing.assert_array_equal(got.labels, want.labels[: 3 * t.num_triangles])
         np.testing.assert_allclose(got.area, want.area, rtol=1e-12)
+
+
+WORKER = textwrap.dedent(
+    """
+    import sys
+    import jax
+    import numpy as np
+
+    pid, nproc, port, tests_dir = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3], sys.argv[4]
+    jax.config.update("jax_cpu_collectives_implementation", "gloo")
+    jax.distributed.initialize(coordinator_address=f"localhost:{port}", num_processes=nproc,
+                               process_id=pid)
+    sys.path.insert(0, tests_dir)
+    import lepp
+    import triangulations as gen
+
+    assert jax.process_count() == nproc and len(jax.devices()) == 2 * nproc
+    assert jax.local_device_count() == 2
+    rng = np.random.default_rng(100 + pid)  # every process has its own items
+    items = [lepp.Triangulation.from_points(gen.uniform_points(rng, n)) for n in (40, 70, 55)]
+    mesh = lepp.batch_mesh()  # every device of every process
+    # same padded shapes on every process
+    batch = lepp.shard_batch(lepp.TriangulationBatch.from_triangulations(
+        items, num_triangles=256, num_points=128, batch_size=4), mesh)
+    assert batch.stack.points.shape[0] == 4 * nproc and len(batch.stack.points.sharding.device_set) == 4
+    res = lepp.analyze_stack(batch, mesh=mesh)
+    union = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(
+        items, num_shards=jax.local_device_count(), num_triangles=512, num_points=256), mesh)
+    ures = lepp.analyze_union(union, mesh=mesh)
+    for out in (batch.split(res), union.split(ures)):
+        assert len(out) == len(items)
+        for got, t in zip(out, items):
+            want = lepp.analyze(t.pad(256, 128))  # one compiled shape for all items
+            T = t.num_triangles
+            np.testing.assert_array_equal(got.labels, want.labels[: 3 * T])
+            np.testing.assert_array_equal(got.region, want.region[:T])
+            for f in ("root", "num_triangles", "num_vertices"):
+                np.testing.assert_array_equal(getattr(got, f), getattr(want, f), err_msg=f)
+            np.testing.assert_allclose(got.area, want.area, rtol=1e-12)
+    print(f"PROCESS-{pid}-OK", flush=True)
+    jax.distributed.shutdown()
+    """
+)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.slow  # ~10 s on a quiet machine, ~30 s on a busy one: run with -m slow
+def test_two_processes_with_jax_distributed(tmp_path):
+    """Multi-host use on one machine: 2 processes x 2 CPU devices, each with its own items."""
+    script = tmp_path / "worker.py"
+    script.write_text(WORKER)
+    env = dict(os.environ)
+    env["XLA_FLAGS"] = (env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2").strip()
+    env["JAX_PLATFORMS"] = "cpu"
+    env["JAX_ENABLE_X64"] = "1"
+    tests_dir = os.path.dirname(os.path.abspath(__file__))
+    port = str(_free_port())
+    procs = [subprocess.Popen([sys.executable, str(script), str(i), "2", port, tests_dir], env=env,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for i in range(2)]
+    outs = []
+    try:
+        for p in procs:
+            outs.append(p.communicate(timeout=600))
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
+    for i, (p, (out, err)) in enumerate(zip(procs, outs)):
+        assert p.returncode == 0 and f"PROCESS-{i}-OK" in out, out[-2000:] + err[-4000:]

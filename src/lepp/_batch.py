@@ -79,6 +79,18 @@ def _float_dtype(tris) -> np.dtype:
     return np.result_type(*[np.asarray(t.points).dtype for t in tris])
 
 
+def _shape(t_max: int, v_max: int, num_triangles, num_points, what: str) -> tuple[int, int]:
+    T = bucket_size(t_max) if num_triangles is None else int(num_triangles)
+    V = bucket_size(v_max) if num_points is None else int(num_points)
+    if T < t_max:
+        raise ValueError(f"num_triangles={T} is smaller than the largest {what} ({t_max} triangles)")
+    if V < v_max:
+        raise ValueError(f"num_points={V} is smaller than the largest {what} ({v_max} points)")
+    if 3 * T > np.iinfo(np.int32).max:
+        raise ValueError(f"{T} triangle slots overflow int32 half-edge ids: use more shards")
+    return T, V
+
+
 def bucket_shapes(tris: Sequence[Triangulation], num_triangles: int | None = None,
                   num_points: int | None = None) -> tuple[int, int]:
     """Common padded shape `(T, V)` for a list of triangulations.
@@ -88,21 +100,47 @@ def bucket_shapes(tris: Sequence[Triangulation], num_triangles: int | None = Non
     a given size is smaller than an item.
     """
     tris = _as_list(tris)
-    t_max = max(t.num_triangles for t in tris)
-    v_max = max(t.num_points for t in tris)
-    T = bucket_size(t_max) if num_triangles is None else int(num_triangles)
-    V = bucket_size(v_max) if num_points is None else int(num_points)
-    if T < t_max:
-        raise ValueError(f"num_triangles={T} is smaller than the largest item ({t_max} triangles)")
-    if V < v_max:
-        raise ValueError(f"num_points={V} is smaller than the largest item ({v_max} points)")
-    return T, V
+    return _shape(max(t.num_triangles for t in tris), max(t.num_points for t in tris),
+                  num_triangles, num_points, "item")
 
 
-def _filler(T: int, V: int, dtype) -> Triangulation:
-    """An item with no real triangles (pads the batch axis)."""
-    return Triangulation(np.zeros((V, 2), dtype), np.zeros((T, 3), np.int32),
-                         np.full(3 * T, 3 * T, np.int32), np.zeros(T, bool), np.zeros(3 * T, bool))
+def _offsets(groups: list[list[Triangulation]]) -> tuple[np.ndarray, np.ndarray]:
+    """`(S, K + 1)` point and triangle offsets of the items of every group (int64)."""
+    K = max(1, max(len(g) for g in groups))
+    p_off = np.zeros((len(groups), K + 1), np.int64)
+    t_off = np.zeros((len(groups), K + 1), np.int64)
+    for s, g in enumerate(groups):
+        p_off[s, 1:] = np.cumsum([t.num_points for t in g] + [0] * (K - len(g)))
+        t_off[s, 1:] = np.cumsum([t.num_triangles for t in g] + [0] * (K - len(g)))
+    return p_off, t_off
+
+
+def _pack(groups, p_off, t_off, T: int, V: int, dtype) -> Triangulation:
+    """Group `s` laid end to end in slot `s` of a `(S, T)` / `(S, V)` stack (host, NumPy).
+
+    Vertex and half-edge ids are shifted by the offsets, boundary twins become
+    the sentinel `3T`; the slots left over are padded as `Triangulation.pad`
+    pads (triangles `(0, 0, 0)` with boundary twins, `valid=False`; points
+    copies of the group's point 0). An empty group is a filler item.
+    """
+    S = len(groups)
+    points = np.zeros((S, V, 2), dtype)
+    triangles = np.zeros((S, T, 3), np.int32)
+    twins = np.full((S, 3 * T), 3 * T, np.int32)
+    valid = np.zeros((S, T), bool)
+    constrained = np.zeros((S, 3 * T), bool)
+    for s, g in enumerate(groups):
+        for k, t in enumerate(g):
+            v0, v1, t0, t1 = p_off[s, k], p_off[s, k + 1], t_off[s, k], t_off[s, k + 1]
+            points[s, v0:v1] = t.points
+            triangles[s, t0:t1] = np.asarray(t.triangles) + v0
+            tw = np.asarray(t.twins)
+            twins[s, 3 * t0: 3 * t1] = np.where(tw >= 3 * (t1 - t0), 3 * T, tw + 3 * t0)
+            valid[s, t0:t1] = t.valid
+            constrained[s, 3 * t0: 3 * t1] = t.constrained
+        if g:
+            points[s, p_off[s, len(g)]:] = points[s, 0]
+    return Triangulation(points, triangles, twins, valid, constrained)
 
 
 @jax.tree_util.register_dataclass
@@ -117,7 +155,7 @@ class TriangulationBatch:
     - `num_points`, `num_triangles`: `(B,)` int32, each item's size before
       padding; `0` for filler items that only pad the batch axis.
 
-    Build with `from_triangulations`; padding follows `Triangulation.pad`.
+    Build with `from_triangulations`; padding as `Triangulation.pad` pads.
     """
 
     stack: Triangulation
@@ -143,16 +181,10 @@ class TriangulationBatch:
         B = len(tris) if batch_size is None else int(batch_size)
         if B < len(tris):
             raise ValueError(f"batch_size={B} is smaller than the number of items ({len(tris)})")
-        dtype = _float_dtype(tris)
-        items = [t.pad(T, V) for t in tris] + [_filler(T, V, dtype)] * (B - len(tris))
-        stack = Triangulation(
-            np.stack([np.asarray(t.points, dtype) for t in items]),
-            *(np.stack([np.asarray(getattr(t, f)) for t in items])
-              for f in ("triangles", "twins", "valid", "constrained")),
-        )
-        sizes = np.zeros((2, B), np.int32)
-        sizes[:, : len(tris)] = [[t.num_points for t in tris], [t.num_triangles for t in tris]]
-        return cls(stack, sizes[0], sizes[1])
+        groups = [[t] for t in tris] + [[]] * (B - len(tris))
+        p_off, t_off = _offsets(groups)
+        stack = _pack(groups, p_off, t_off, T, V, _float_dtype(tris))
+        return cls(stack, p_off[:, 1].astype(np.int32), t_off[:, 1].astype(np.int32))
 
     @property
     def batch_size(self) -> int:
@@ -172,15 +204,12 @@ class TriangulationBatch:
         if batch_size == B:
             return self
         T, V = self.stack.triangles.shape[1], self.stack.points.shape[1]
-        fill = _filler(T, V, np.asarray(self.stack.points).dtype)
-        extra = batch_size - B
-
-        def grow(x, f):
-            return np.concatenate([np.asarray(x), np.repeat(np.asarray(f)[None], extra, axis=0)])
-
-        stack = jax.tree.map(grow, self.stack, fill)
-        zeros = np.zeros(extra, np.int32)
-        return TriangulationBatch(stack, grow(self.num_points, zeros[0]), grow(self.num_triangles, zeros[0]))
+        extra = [[]] * (batch_size - B)
+        fill = _pack(extra, *_offsets(extra), T, V, np.asarray(self.stack.points).dtype)
+        stack = jax.tree.map(lambda x, f: np.concatenate([np.asarray(x), f]), self.stack, fill)
+        zeros = np.zeros(batch_size - B, np.int32)
+        return TriangulationBatch(stack, np.concatenate([np.asarray(self.num_points), zeros]),
+                                  np.concatenate([np.asarray(self.num_triangles), zeros]))
 
     def item(self, i: int) -> Triangulation:
         """Item `i` as a `Triangulation` of its original size (host)."""
@@ -198,10 +227,9 @@ class TriangulationBatch:
 
         Equal, item by item, to `lepp.analyze(self.item(i))`.
         """
-        h = _host(res)
+        h = _host(res)  # with several processes: this process's rows only
         out = []
-        for i in range(self.batch_size):
-            T = int(np.asarray(self.num_triangles)[i])
+        for i, T in enumerate(np.asarray(self.num_triangles).tolist()):
             if T:
                 out.append(_trim(jax.tree.map(lambda x: x[i], h), T, 0, 0))
         return out
@@ -239,39 +267,14 @@ class TriangulationUnion:
         if num_shards < 1:
             raise ValueError(f"num_shards must be >= 1, got {num_shards}")
         K = -(-len(tris) // num_shards)
-        dtype = _float_dtype(tris)
-        unions, p_off, t_off = [], np.zeros((num_shards, K + 1), np.int32), np.zeros((num_shards, K + 1), np.int32)
-        for s in range(num_shards):
-            part = tris[s * K: (s + 1) * K]
-            nv = np.array([t.num_points for t in part], np.int64)
-            nt = np.array([t.num_triangles for t in part], np.int64)
-            p_off[s, 1: len(part) + 1] = np.cumsum(nv)
-            t_off[s, 1: len(part) + 1] = np.cumsum(nt)
-            p_off[s, len(part) + 1:] = p_off[s, len(part)]
-            t_off[s, len(part) + 1:] = t_off[s, len(part)]
-            if not part:
-                unions.append(None)
-                continue
-            Tu = int(nt.sum())
-            if Tu > np.iinfo(np.int32).max // 4 or nv.sum() > np.iinfo(np.int32).max:
-                raise ValueError("union too large for int32 half-edge ids: use more shards")
-            tw = [np.where(t.twins >= 3 * t.num_triangles, 3 * Tu, t.twins + 3 * o)
-                  for t, o in zip(part, t_off[s, :-1])]
-            unions.append(Triangulation(
-                np.concatenate([np.asarray(t.points, dtype) for t in part]),
-                np.concatenate([t.triangles + o for t, o in zip(part, p_off[s, :-1])]).astype(np.int32),
-                np.concatenate(tw).astype(np.int32),
-                np.concatenate([t.valid for t in part]),
-                np.concatenate([t.constrained for t in part]),
-            ))
-        real = [u for u in unions if u is not None]
-        T, V = bucket_shapes(real, num_triangles, num_points)
-        items = [u.pad(T, V) if u is not None else _filler(T, V, dtype) for u in unions]
-        packed = TriangulationBatch.from_triangulations(items, num_triangles=T, num_points=V)
-        # filler shards keep their slots but own no item
-        sizes = np.array([[t_off[s, -1], p_off[s, -1]] for s in range(num_shards)], np.int32)
-        packed = dataclasses.replace(packed, num_triangles=sizes[:, 0], num_points=sizes[:, 1])
-        return cls(packed, p_off, t_off)
+        groups = [tris[s * K: (s + 1) * K] for s in range(num_shards)]
+        p_off, t_off = _offsets(groups)
+        T, V = _shape(int(t_off[:, -1].max()), int(p_off[:, -1].max()), num_triangles, num_points, "union")
+        if p_off[:, -1].max() > np.iinfo(np.int32).max:
+            raise ValueError("union too large for int32 vertex ids: use more shards")
+        stack = _pack(groups, p_off, t_off, T, V, _float_dtype(tris))
+        packed = TriangulationBatch(stack, p_off[:, -1].astype(np.int32), t_off[:, -1].astype(np.int32))
+        return cls(packed, p_off.astype(np.int32), t_off.astype(np.int32))
 
     @property
     def num_shards(self) -> int:

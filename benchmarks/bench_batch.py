@@ -1,0 +1,185 @@
+"""Batched labelling: padded stack (vmap) and disjoint union against Python loops.
+
+Usage:
+
+    .venv/bin/python benchmarks/bench_batch.py [--cases 256x500 64x10000] [--repeats 7]
+                                               [--dtype float32|float64] [--no-vertex-counts]
+
+    # several CPU devices (the batch is sharded over them):
+    XLA_FLAGS=--xla_force_host_platform_device_count=2 .venv/bin/python benchmarks/bench_batch.py
+
+A case `BxN` is `B` triangulations of `N` uniform random points each (their
+triangle counts differ a little). All items are padded to the same bucket
+shape `(T, V)` (`lepp.bucket_shapes`), so no loop recompiles. Methods, all
+computing what `lepp.analyze` computes (labels, regions, area, perimeter,
+triangle and vertex counts):
+
+- `loop analyze`: `lepp.analyze(item)` per item, the host driver (transfers
+  and error checks included);
+- `loop jit stages`: per item, the same separately jitted kernels as
+  `analyze` (identical padded shapes: one compilation), dispatched
+  asynchronously and synchronised once at the end;
+- `loop jit fused`: per item one jitted function of all stages (the
+  strongest loop: one dispatch per item);
+- `vmap stack`: `lepp.analyze_stack` (stages jitted under `vmap`);
+- `union`: `lepp.analyze_union` (one call of the kernels per device);
+- `... mesh`: the same sharded over every device (`lepp.batch_mesh()`);
+  only printed when there is more than one device.
+
+`compile` is the first call (trace + compile + one run) minus the
+steady-state median; `steady` is the median wall-clock time of `--repeats`
+calls, each ended by `jax.block_until_ready`; `cpu` the median process CPU
+time of the same calls (all threads: above `steady` when XLA or several
+devices use several cores, a steadier figure when the machine is shared). Inputs are on the device before timing; host
+preparation (padding, stacking, building the union) and splitting the
+results into per-item NumPy arrays are timed separately (`host build`,
+`host split`), and `analyze_batch` gives the end-to-end driver time. The
+machine may be shared with other work: run twice before trusting a
+difference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import lepp
+from lepp._labels import edge_labels, longest_edges
+from lepp._reductions import region_areas, region_perimeters, region_triangle_counts, region_vertex_counts
+from lepp._regions import find_regions
+
+
+def _timed(f):
+    t0 = time.perf_counter()
+    jax.block_until_ready(f())
+    return time.perf_counter() - t0
+
+
+def _timed2(f):
+    """Wall-clock and process CPU seconds (all threads) of one call."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    jax.block_until_ready(f())
+    return time.perf_counter() - t0, time.process_time() - c0
+
+
+def _measure(f, repeats):
+    """(compile, steady wall median, steady CPU median) in seconds."""
+    first, _ = _timed2(f)
+    runs = [_timed2(f) for _ in range(repeats)]
+    med = statistics.median(w for w, _ in runs)
+    return max(first - med, 0.0), med, statistics.median(c for _, c in runs)
+
+
+def _stages(tri_arrays, vertex_counts):
+    """The stages of `lepp.analyze` on one padded item (device arrays)."""
+    pts, tris, twins, cut, valid = tri_arrays
+    longest = longest_edges(pts, tris)
+    labels = edge_labels(longest, cut)
+    reg = find_regions(longest, cut, valid)
+    out = [longest, labels, reg, region_areas(pts, tris, reg.region),
+           region_perimeters(pts, tris, labels, reg.region), region_triangle_counts(reg.region)]
+    if vertex_counts:
+        out.append(region_vertex_counts(pts, tris, twins, labels, reg.region))
+    return out
+
+
+def bench_case(B: int, n: int, repeats: int, dtype, vertex_counts: bool, seed: int) -> dict:
+    rng = np.random.default_rng(seed)
+    tris = [lepp.Triangulation.from_points(rng.random((n, 2)).astype(dtype)) for _ in range(B)]
+    T, V = lepp.bucket_shapes(tris)
+    mesh = lepp.batch_mesh()
+    ndev = mesh.size
+    print(f"\n{B} x {n} points ({np.dtype(dtype).name}): triangles per item "
+          f"{min(t.num_triangles for t in tris)}..{max(t.num_triangles for t in tris)}, padded to "
+          f"T = {T}, V = {V}; vertex counts {'on' if vertex_counts else 'off'}; "
+          f"{ndev} device(s): {jax.devices()[0].platform}", flush=True)
+    rows = {}
+
+    def row(name, compile_s, steady_s, cpu_s):
+        rows[name] = (compile_s, steady_s, cpu_s)
+        print(f"  {name:<22s} compile {compile_s * 1e3:8.1f} ms   steady {steady_s * 1e3:8.2f} ms"
+              f" ({steady_s / B * 1e6:7.1f} us/item)   cpu {cpu_s * 1e3:8.2f} ms", flush=True)
+
+    # --- host preparation --------------------------------------------------
+    t_pad = statistics.median(_timed(lambda: [t.pad(T, V) for t in tris]) for _ in range(3))
+    t_stack = statistics.median(_timed(lambda: lepp.TriangulationBatch.from_triangulations(
+        tris, num_triangles=T, num_points=V)) for _ in range(3))
+    t_union = statistics.median(_timed(lambda: lepp.TriangulationUnion.from_triangulations(tris))
+                                for _ in range(3))
+    print(f"  host build: pad items {t_pad * 1e3:.1f} ms, stack {t_stack * 1e3:.1f} ms, "
+          f"union {t_union * 1e3:.1f} ms")
+
+    # --- loops over single items --------------------------------------------
+    padded = [t.pad(T, V) for t in tris]
+    row("loop analyze", *_measure(lambda: [lepp.analyze(p, vertex_counts=vertex_counts) for p in padded],
+                                  max(3, repeats // 2)))
+    dev_items = [tuple(jnp.asarray(a) for a in (p.points, p.triangles, p.twins, p.region_twins(), p.valid))
+                 for p in padded]
+    row("loop jit stages", *_measure(lambda: [_stages(d, vertex_counts) for d in dev_items], repeats))
+    fused = jax.jit(lambda *a: _stages(a, vertex_counts))
+    row("loop jit fused", *_measure(lambda: [fused(*d) for d in dev_items], repeats))
+
+    # --- batched --------------------------------------------------------------
+    batch = lepp.TriangulationBatch.from_triangulations(tris, num_triangles=T, num_points=V)
+    on_dev = jax.tree.map(jnp.asarray, batch.stack)
+    dev_batch = lepp.TriangulationBatch(on_dev, batch.num_points, batch.num_triangles)
+    row("vmap stack", *_measure(lambda: lepp.analyze_stack(dev_batch, vertex_counts=vertex_counts),
+                                repeats))
+    union = lepp.TriangulationUnion.from_triangulations(tris)
+    dev_union = lepp.TriangulationUnion(
+        lepp.TriangulationBatch(jax.tree.map(jnp.asarray, union.packed.stack), union.packed.num_points,
+                                union.packed.num_triangles),
+        union.point_offsets, union.triangle_offsets)
+    row("union", *_measure(lambda: lepp.analyze_union(dev_union, vertex_counts=vertex_counts), repeats))
+    if ndev > 1:
+        sb = lepp.shard_batch(batch, mesh)
+        row("vmap stack mesh", *_measure(
+            lambda: lepp.analyze_stack(sb, vertex_counts=vertex_counts, mesh=mesh), repeats))
+        su = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(tris, num_shards=ndev), mesh)
+        row("union mesh", *_measure(
+            lambda: lepp.analyze_union(su, vertex_counts=vertex_counts, mesh=mesh), repeats))
+
+    # --- host split and end to end -----------------------------------------
+    res = jax.block_until_ready(lepp.analyze_union(dev_union, vertex_counts=vertex_counts))
+    t_split = statistics.median(_timed(lambda: union.split(res)) for _ in range(3))
+    print(f"  host split (union -> {B} RegionAnalysis): {t_split * 1e3:.1f} ms")
+    for form in ("stack", "union"):
+        kw = {"num_triangles": T, "num_points": V} if form == "stack" else {}
+        row(f"analyze_batch {form}", *_measure(
+            lambda: lepp.analyze_batch(tris, form=form, vertex_counts=vertex_counts, **kw),
+            max(3, repeats // 2)))
+
+    loops = ("loop jit stages", "loop jit fused", "loop analyze")
+    print("  speed-up (steady wall clock) over: " + " / ".join(loops))
+    for name in rows:
+        if not name.startswith("loop"):
+            s = rows[name][1]
+            print(f"    {name:<22s} " + " / ".join(f"{rows[k][1] / s:5.2f}x" for k in loops))
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--cases", nargs="+", default=["256x500", "64x10000"])
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--dtype", default="float32", choices=["float32", "float64"])
+    ap.add_argument("--no-vertex-counts", action="store_true")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    if args.repeats < 5:
+        ap.error("--repeats must be >= 5")
+    if args.dtype == "float64":
+        jax.config.update("jax_enable_x64", True)
+    print(f"jax {jax.__version__}, devices {jax.devices()}")
+    for case in args.cases:
+        B, n = (int(float(x)) for x in case.lower().split("x"))
+        bench_case(B, n, args.repeats, np.dtype(args.dtype), not args.no_vertex_counts, args.seed)
+
+
+if __name__ == "__main__":
+    main()
