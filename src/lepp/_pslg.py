@@ -293,8 +293,13 @@ class Domain:
         return self.triangulation.area()
 
     def polygon_attributes(self, mesh) -> np.ndarray:
-        """Attribute of every polygon of `mesh` (made from this domain), `(P,)` float64."""
-        pot = np.asarray(mesh.polygon_of_triangle)
+        """Attribute of every polygon of `mesh`, `(P,)` float64.
+
+        `mesh` must be made from this domain's triangulation, possibly padded
+        (`Triangulation.pad` keeps the real triangles first).
+        """
+        T = self.triangulation.num_triangles
+        pot = np.asarray(mesh.polygon_of_triangle)[:T]
         valid = np.asarray(self.triangulation.valid)
         out = np.zeros(mesh.num_polygons)
         out[pot[valid]] = self.attributes[valid]
