@@ -104,9 +104,11 @@ class PolygonMesh:
     def counts(self) -> dict:
         """The mesh's headline numbers (the paper's Table 1 columns)."""
         tri = self.triangulation
+        valid = np.asarray(tri.valid)
+        used = np.bincount(np.asarray(tri.triangles)[valid].reshape(-1), minlength=tri.num_points) > 0
         return {
-            "vertices": tri.num_points,
-            "triangles": int(np.asarray(tri.valid).sum()),
+            "vertices": int(used.sum()),  # padding points are not counted
+            "triangles": int(valid.sum()),
             "terminal_edge_regions": self.num_regions,
             "barrier_edge_tips": self.num_tips,
             "polygons": self.num_polygons,
