@@ -476,3 +476,105 @@ def stats_table(sizes: Sequence[int], seeds: int | Sequence[int] = 5, *, repair:
         bar.close()
     return StatsTable(tuple(sizes), tuple(tuple(per[n]) for n in sizes), tuple(runs), tuple(secs),
                       repair, voronoi, triangulator)
+
+
+# --- command line: `lepp stats` ------------------------------------------------
+
+
+def paper_markdown() -> str:
+    """The paper's Table 1 (`PAPER_TABLE1`) as a Markdown table, in our column names."""
+    keys = list(PAPER_TABLE1[0])
+    fmt = {k: (h, f) for k, h, f in COLUMNS}
+    lines = ["| n | " + " | ".join(fmt[k][0] for k in keys) + " |", "|" + "---|" * (len(keys) + 1)]
+    for r in PAPER_TABLE1:
+        cells = [f"{r[k]:.2f}" if isinstance(r[k], float) else str(r[k]) for k in keys]
+        lines.append(f"| {_exp(r['sites'])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _parse_sizes(text: str) -> list[int]:
+    out = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        try:
+            v = float(part)
+        except ValueError:
+            raise ValueError(f"--sizes: {part!r} is not a number") from None
+        if v != int(v) or v < 3:
+            raise ValueError(f"--sizes: {part!r} is not a point count >= 3")
+        out.append(int(v))
+    if not out:
+        raise ValueError("--sizes: give at least one size, e.g. 1e3,1e4")
+    return out
+
+
+def _parse_seeds_at(items) -> dict:
+    out = {}
+    for item in items or []:
+        n, sep, k = item.partition("=")
+        if not sep:
+            raise ValueError(f"--seeds-at: expected SIZE=SEEDS, got {item!r}")
+        out[_parse_sizes(n)[0]] = int(k)
+    return out
+
+
+def add_stats_arguments(parser) -> None:
+    """Add the `lepp stats` options to an `argparse` parser."""
+    parser.add_argument("--sizes", default="1e1,1e2,1e3,1e4",
+                        help="comma-separated point counts, e.g. 1e1,1e2,1e3,1e4,1e5,1e6 (default 1e1..1e4)")
+    parser.add_argument("--seeds", type=int, default=5, help="random seeds 0..SEEDS-1 per size (default 5)")
+    parser.add_argument("--seeds-at", action="append", metavar="SIZE=SEEDS",
+                        help="fewer or more seeds at one size, e.g. --seeds-at 1e6=2 (repeatable)")
+    parser.add_argument("--repair", default="max-area", choices=["max-area", "middle", "none"],
+                        help="repair criterion (default max-area, the paper's)")
+    parser.add_argument("--voronoi", default="hull", choices=["hull", "square", "none"],
+                        help="clip the Voronoi diagram of the same points to the hull or the unit square, "
+                             "or skip it (default hull)")
+    parser.add_argument("--triangulator", default="triangle", choices=["triangle", "scipy"])
+    parser.add_argument("--csv", metavar="PATH", help="write the table as CSV (mean and sd columns)")
+    parser.add_argument("--json", metavar="PATH", help="write summary, per-seed rows and settings as JSON")
+    parser.add_argument("--markdown", metavar="PATH", help="write the table as Markdown (mean ± sd)")
+    parser.add_argument("--paper", action="store_true", help="also print the paper's Table 1")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run_stats(args) -> int:
+    """Run `lepp stats` from parsed `args`; prints the Markdown table, writes the files asked for."""
+    sizes = _parse_sizes(args.sizes)
+    if args.seeds < 1:
+        raise ValueError("--seeds must be >= 1")
+    t0 = time.perf_counter()
+    table = stats_table(sizes, args.seeds, repair=args.repair,
+                        voronoi=None if args.voronoi == "none" else args.voronoi,
+                        triangulator=args.triangulator, seeds_per_size=_parse_seeds_at(args.seeds_at),
+                        progress=not args.quiet)
+    elapsed = time.perf_counter() - t0
+    table.write(csv=args.csv, json_path=args.json, markdown=args.markdown)
+    print(table.to_markdown(), end="")
+    if args.paper:
+        print("\nThe paper's Table 1 (one point set per size):\n")
+        print(paper_markdown(), end="")
+    per = ", ".join(f"{_exp(n)}: {s:.1f} s" for n, s in zip(table.sizes, table.seconds))
+    print(f"\n{elapsed:.1f} s in all ({per}); repair {table.repair}, "
+          f"Voronoi {table.voronoi or 'skipped'}, triangulator {table.triangulator}")
+    return 0
+
+
+def main(argv=None) -> int:
+    """`python -m lepp._stats ...`: the `lepp stats` command on its own."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="lepp stats", description="The paper's Table 1 over random seeds, "
+                                     "with mean and standard deviation per size.")
+    add_stats_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return run_stats(args)
+    except ValueError as e:
+        parser.error(str(e))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
