@@ -17,6 +17,9 @@ def main(n: int = 1000, seed: int = 0) -> None:
     print(f"  triangles per region  {res.num_triangles.mean():.2f}")
     print(f"  vertices per region   {res.num_vertices.mean():.2f}")
     print(f"  total area            {res.area.sum():.6f}")
+    from figure7 import figure7  # examples/figure7.py: the paper's Figure 7 for the same points
+
+    print(f"  Figure 7              {figure7('demo-out/figure7.png', n, seed)['out']}")
 
 
 if __name__ == "__main__":
