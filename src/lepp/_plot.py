@@ -195,8 +195,8 @@ def plot_mesh(
         elif c.shape == (P,):
             c = c.astype(np.float64)
             coll.set_array(np.ma.masked_invalid(c))
-            coll.set_cmap(cmap or "viridis")
-            coll.cmap.set_bad("#bdbdbd")
+            cm = plt.get_cmap(cmap or "viridis")
+            coll.set_cmap(cm.with_extremes(bad="#bdbdbd"))
             fin = c[np.isfinite(c)]
             lo = vmin if vmin is not None else (fin.min() if fin.size else 0.0)
             hi = vmax if vmax is not None else (fin.max() if fin.size else 1.0)
