@@ -24,7 +24,7 @@ import re
 import numpy as np
 
 from ._triangle_io import NodeIds, read_node
-from ._triangulation import Triangulation
+from ._triangulation import Triangulation, _as_points
 
 __all__ = ["PSLG", "Domain", "read_poly", "write_poly", "triangulate_pslg", "mesh_domain"]
 
@@ -71,13 +71,7 @@ class PSLG:
 
         Raises `ValueError` naming the problem.
         """
-        v = np.asarray(vertices, dtype=np.float64)
-        if v.ndim != 2 or v.shape[1] != 2:
-            raise ValueError(f"vertices must have shape (V, 2), got {v.shape}")
-        if v.shape[0] < 3:
-            raise ValueError(f"a PSLG needs at least 3 vertices, got {v.shape[0]}")
-        if not np.isfinite(v).all():
-            raise ValueError("vertices contain non-finite coordinates (NaN or inf)")
+        v = _as_points(vertices).astype(np.float64)
         V = v.shape[0]
         seg = np.zeros((0, 2), dtype=np.int64) if segments is None else np.asarray(segments)
         if seg.size == 0:
