@@ -83,9 +83,10 @@ def test_bucket_shapes_and_item_roundtrip(items):
         batch.item(BATCH - 1)
 
 
-def test_stack_equals_single_analyze(items, singles):
+@pytest.mark.parametrize("method", ["vmap", "map"])
+def test_stack_equals_single_analyze(items, singles, method):
     batch = lepp.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
-    res = lepp.analyze_stack(batch)
+    res = lepp.analyze_stack(batch, method=method)
     assert res.area.shape == batch.stack.valid.shape
     np.testing.assert_array_equal(res.error, 0)
     np.testing.assert_array_equal(res.num_regions[: len(items)], [s.num_regions for s in singles])
@@ -107,12 +108,14 @@ def test_union_equals_single_analyze(items, singles):
 
 
 def test_union_in_several_shards(items, singles):
-    # 12 items in 8 shards: 6 shards of 2 items, 2 empty shards; per-shard padding
-    # equals the stack's shape, so this reuses its compiled kernels
+    # 12 items, at most 2 per shard by the triangle budget (largest item ~590), 6 shards
+    # rounded up to a multiple of 8: 6 shards of 2 items and 2 empty shards, each padded
+    # to the stack's shape (shards run one after another: same kernels as method="map")
     twice = items + items[::-1]
     T, V = lepp.bucket_shapes(items)
-    union = lepp.TriangulationUnion.from_triangulations(twice, num_shards=BATCH, num_triangles=T,
-                                                        num_points=V)
+    assert 2 * max(t.num_triangles for t in items) <= 1200 < 3 * max(t.num_triangles for t in items)
+    union = lepp.TriangulationUnion.from_triangulations(twice, shard_triangles=1200, shard_multiple=BATCH,
+                                                        num_triangles=T, num_points=V)
     assert union.num_shards == BATCH and union.num_items == len(twice)
     res = lepp.analyze_union(union)
     np.testing.assert_array_equal(res.region_offsets[6:], 0)
@@ -215,3 +218,5 @@ def test_bad_input():
         lepp.analyze_batch([t], form="loop")
     with pytest.raises(ValueError, match="num_shards"):
         lepp.TriangulationUnion.from_triangulations([t], num_shards=0)
+    with pytest.raises(ValueError, match="method"):
+        lepp.analyze_stack(lepp.TriangulationBatch.from_triangulations([t]), method="loop")

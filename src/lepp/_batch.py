@@ -15,8 +15,9 @@ Two layouts (DESIGN.md, Batching):
 
 Both shard their leading axis over a 1-D device mesh (`batch_mesh`,
 `shard_batch`): every device runs the kernels on its own block with
-`jax.shard_map`, with no communication. The union is built with one packed
-union per device (`num_shards`), so it shards too.
+`jax.shard_map`, with no communication. A union is built as several packed
+unions (shards) of moderate size, a multiple of the number of devices; each
+device runs its shards one after another (`lax.map`).
 
 `analyze_batch` is the host driver (stack or union, every device, error
 checks, split into one `RegionAnalysis` per item). `analyze_stack` and
@@ -60,6 +61,9 @@ __all__ = [
 
 #: Name of the mesh axis the batch is sharded over.
 BATCH_AXIS = "batch"
+
+#: Default triangles per union shard: measured best on XLA:CPU (docs/jax.md).
+SHARD_TRIANGLES = 1 << 18
 
 
 # --- layouts ---------------------------------------------------------------
@@ -254,16 +258,32 @@ class TriangulationUnion:
     triangle_offsets: np.ndarray
 
     @classmethod
-    def from_triangulations(cls, tris: Sequence[Triangulation], *, num_shards: int = 1,
+    def from_triangulations(cls, tris: Sequence[Triangulation], *, num_shards: int | None = None,
+                            shard_triangles: int = SHARD_TRIANGLES, shard_multiple: int = 1,
                             num_triangles: int | None = None, num_points: int | None = None,
                             ) -> "TriangulationUnion":
-        """Pack the items into `num_shards` disjoint unions (host, NumPy).
+        """Pack the items into disjoint unions, `num_shards` of them (host, NumPy).
 
-        Consecutive items go to the same shard (`ceil(len / num_shards)` per
-        shard). Each union is padded to `num_triangles` / `num_points`
-        (default: the power-of-two bucket of the largest union).
+        **Arguments:**
+
+        - `tris`: the triangulations (any sizes).
+        - `num_shards`: number of unions. Default: as many as it takes to keep
+          each near `shard_triangles` triangles (at least one item each),
+          rounded up to a multiple of `shard_multiple` (the number of devices).
+        - `num_triangles`, `num_points`: padded size of every union (default:
+          the power-of-two bucket of the largest).
+
+        Consecutive items go to the same shard, `ceil(len / num_shards)` per
+        shard. Shards on one device run one after another (`lax.map`), each
+        a single call of the kernels: moderate unions stay in cache and beat
+        one giant union on CPU (see docs/jax.md); on a GPU raise
+        `shard_triangles`.
         """
         tris = _as_list(tris)
+        if num_shards is None:
+            per = max(1, int(shard_triangles) // max(t.num_triangles for t in tris))
+            m = max(1, int(shard_multiple))
+            num_shards = -(-(-(-len(tris) // per)) // m) * m
         if num_shards < 1:
             raise ValueError(f"num_shards must be >= 1, got {num_shards}")
         K = -(-len(tris) // num_shards)
@@ -405,8 +425,8 @@ def shard_batch(batch, mesh: Mesh):
     """Place a `TriangulationBatch` or `TriangulationUnion` on `mesh`, split along its batch axis.
 
     A batch is first padded with filler items to a multiple of the mesh size
-    (a union must already have one shard per device or a multiple: build it
-    with `num_shards=mesh.size`). With several processes (`jax.distributed`),
+    (a union must already have a multiple of the mesh's devices as shards:
+    build it with `shard_multiple=mesh.size`). With several processes (`jax.distributed`),
     each passes *its own* items (same padded shapes everywhere) and gets a
     global array (`jax.make_array_from_process_local_data`). Host-side sizes
     and offsets stay NumPy.
@@ -417,7 +437,7 @@ def shard_batch(batch, mesh: Mesh):
     if isinstance(batch, TriangulationUnion):
         if batch.num_shards % n:
             raise ValueError(f"union has {batch.num_shards} shards; need a multiple of {n} "
-                             f"(build it with num_shards={n})")
+                             f"(build it with shard_multiple={n})")
         return dataclasses.replace(batch, packed=shard_batch(batch.packed, mesh))
     if not isinstance(batch, TriangulationBatch):
         raise ValueError(f"expected a TriangulationBatch or TriangulationUnion, got {type(batch).__name__}")
@@ -443,21 +463,24 @@ def _check_mesh(n: int, mesh: Mesh | None, what: str) -> None:
 # --- kernels over the batch axis ---------------------------------------------
 
 
-def _per_item(f):
-    """`f` over a leading axis: plain `f` when it has length 1 (no vmap overhead), else `vmap(f)`."""
+def _per_item(f, method: str):
+    """`f` over a leading axis: plain `f` when it has length 1, else `vmap(f)` (all items at
+    once) or `lax.map(f)` (one after another inside the same program)."""
 
     def g(*args):
         if args[0].shape[0] == 1:
             return jax.tree.map(lambda x: x[None], f(*(a[0] for a in args)))
-        return jax.vmap(f)(*args)
+        if method == "vmap":
+            return jax.vmap(f)(*args)
+        return jax.lax.map(lambda a: f(*a), args)
 
     return g
 
 
 @functools.lru_cache(maxsize=None)
-def _batched(f, mesh: Mesh | None):
+def _batched(f, mesh: Mesh | None, method: str):
     """Jitted `f` over the batch axis, on every device of `mesh` in parallel (cached)."""
-    g = _per_item(f)
+    g = _per_item(f, method)
     if mesh is not None:
         spec = PartitionSpec(BATCH_AXIS)
         g = jax.shard_map(g, mesh=mesh, in_specs=spec, out_specs=spec, check_vma=False)
@@ -481,11 +504,13 @@ def _region_offsets(root, valid, triangle_offsets):
     return before[triangle_offsets]
 
 
-def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool) -> RegionArrays:
+def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, method: str) -> RegionArrays:
     """The stages of `lepp.analyze`, each jitted over the batch axis (staged: faster on XLA:CPU)."""
+    if method not in ("vmap", "map"):
+        raise ValueError(f"unknown method {method!r}; use 'vmap' or 'map'")
 
     def run(f, *args):
-        return _batched(f, mesh)(*args)
+        return _batched(f, mesh, method)(*args)
 
     pts, tris, twins, valid = stack.points, stack.triangles, stack.twins, stack.valid
     cut = run(_cut, twins, stack.constrained)
@@ -504,7 +529,7 @@ def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool) -> Re
 
 
 def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,
-                  mesh: Mesh | None = None) -> RegionArrays:
+                  mesh: Mesh | None = None, method: Literal["vmap", "map"] = "vmap") -> RegionArrays:
     """Labels, regions and per-region reductions of every item of a padded stack.
 
     **Arguments:**
@@ -513,14 +538,17 @@ def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,
     - `vertex_counts`: also count distinct vertices per region.
     - `mesh`: run each device's block of the batch on that device
       (`jax.shard_map`); the batch size must be a multiple of `mesh.size`.
+    - `method`: `"vmap"` runs the kernels under `jax.vmap` (all items of a
+      device at once: best for many small items); `"map"` under `lax.map`
+      (one item after another in one program: large items).
 
     **Returns:** a `RegionArrays` with leading axis `B`; item `i` equals the
-    single-triangulation kernels on `batch.item(i)` padded to `(T, V)`. The
-    kernels run under `jax.vmap`. Jittable (per-stage jits nest). Check
-    `error` (or use `analyze_batch`, which does).
+    single-triangulation kernels on `batch.item(i)` padded to `(T, V)`.
+    Jittable (per-stage jits nest). Check `error` (or use `analyze_batch`,
+    which does).
     """
     _check_mesh(batch.stack.triangles.shape[0], mesh, "batch size")
-    return _analyze(batch.stack, mesh, vertex_counts)
+    return _analyze(batch.stack, mesh, vertex_counts, method)
 
 
 def analyze_union(union: TriangulationUnion, *, vertex_counts: bool = True,
@@ -532,33 +560,37 @@ def analyze_union(union: TriangulationUnion, *, vertex_counts: bool = True,
 
     **Returns:** a `UnionAnalysis`: per-shard `RegionArrays` over the union's
     slots (global triangle and region ids) and each item's first region id.
-    Jittable. `union.split` turns it into per-item results.
+    The shards of one device run one after another (`lax.map`). Jittable.
+    `union.split` turns it into per-item results.
     """
     _check_mesh(union.packed.stack.triangles.shape[0], mesh, "number of shards")
-    arrays = _analyze(union.packed.stack, mesh, vertex_counts)
+    arrays = _analyze(union.packed.stack, mesh, vertex_counts, "map")
     offsets = union.triangle_offsets
     offsets = jnp.asarray(offsets) if mesh is None else _put(offsets, mesh)
-    region_offsets = _batched(_region_offsets, mesh)(arrays.root, union.packed.stack.valid, offsets)
+    region_offsets = _batched(_region_offsets, mesh, "map")(arrays.root, union.packed.stack.valid, offsets)
     return UnionAnalysis(arrays, region_offsets)
 
 
 def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stack"] = "union",
                   vertex_counts: bool = True, devices=None, num_triangles: int | None = None,
                   num_points: int | None = None, batch_size: int | None = None,
-                  ) -> list[RegionAnalysis]:
+                  shard_triangles: int = SHARD_TRIANGLES) -> list[RegionAnalysis]:
     """`lepp.analyze` of many triangulations at once, on every device (host driver).
 
     **Arguments:**
 
     - `tris`: the triangulations (any sizes).
-    - `form`: `"union"` (one disjoint union per device; fastest on CPU) or
-      `"stack"` (padded stack under `vmap`).
+    - `form`: `"union"` (disjoint unions of about `shard_triangles`
+      triangles, spread over the devices; fastest on CPU) or `"stack"`
+      (padded stack under `vmap`).
     - `vertex_counts`: also count distinct vertices per region.
     - `devices`: the devices to shard the batch over (default `jax.devices()`).
     - `num_triangles`, `num_points`: padded shapes (default: power-of-two
       buckets of the largest item, or union, for `"union"`).
     - `batch_size`: `"stack"` only, pad the batch axis to this many items
       (then to a multiple of the number of devices).
+    - `shard_triangles`: `"union"` only, about how many triangles go into one
+      union (`TriangulationUnion.from_triangulations`).
 
     **Returns:** one `RegionAnalysis` per item, in order, equal to
     `lepp.analyze(tri)`. Raises `KernelError` naming the first item whose
@@ -570,10 +602,11 @@ def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stac
     if jax.process_count() > 1:
         raise ValueError("analyze_batch runs in one process; with jax.distributed use shard_batch + "
                          "analyze_stack / analyze_union on each process's items (docs/jax.md)")
+    run_on = mesh if mesh.size > 1 else None  # one device: no shard_map (same programs as without)
     if form == "stack":
         batch = shard_batch(TriangulationBatch.from_triangulations(
             tris, num_triangles=num_triangles, num_points=num_points, batch_size=batch_size), mesh)
-        res = analyze_stack(batch, vertex_counts=vertex_counts, mesh=mesh)
+        res = analyze_stack(batch, vertex_counts=vertex_counts, mesh=run_on)
         err = np.asarray(res.error)
         where = [f"item {i}" for i in range(err.size)]
         out = batch.split(res)
@@ -581,8 +614,9 @@ def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stac
         if batch_size is not None:
             raise ValueError("batch_size applies to form='stack' only")
         union = shard_batch(TriangulationUnion.from_triangulations(
-            tris, num_shards=mesh.size, num_triangles=num_triangles, num_points=num_points), mesh)
-        res = analyze_union(union, vertex_counts=vertex_counts, mesh=mesh)
+            tris, shard_triangles=shard_triangles, shard_multiple=mesh.size,
+            num_triangles=num_triangles, num_points=num_points), mesh)
+        res = analyze_union(union, vertex_counts=vertex_counts, mesh=run_on)
         err = np.asarray(res.arrays.error)
         K = union.triangle_offsets.shape[1] - 1
         where = [f"items {s * K}..{min(len(tris), (s + 1) * K) - 1} (one union shard)" for s in range(err.size)]
