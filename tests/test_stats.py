@@ -301,3 +301,19 @@ def test_ratios_at_1e4_inside_band_from_larger_runs():
     for r in rows:
         assert r["polygons"] >= r["regions"] and r["max_tips"] >= r["max_tips_interior"]
         assert r["edges_per_polygon"] == pytest.approx(r["triangles_per_polygon"] + 2)
+
+
+def test_figure7_example_writes_a_png(tmp_path):
+    """examples/figure7.py runs and writes a PNG (smoke test; the picture itself is checked by eye)."""
+    import importlib.util
+    import os
+
+    pytest.importorskip("matplotlib")
+    path = os.path.join(os.path.dirname(__file__), "..", "examples", "figure7.py")
+    spec = importlib.util.spec_from_file_location("figure7", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    out = tmp_path / "f7.png"
+    info = mod.figure7(str(out), n=300, seed=1)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert info["voronoi_cells"] == 300 and info["polygons"] < 300

@@ -386,18 +386,24 @@ def _exp(n: int) -> str:
 
 
 class _Progress:
-    """A minimal progress bar on stderr (`\\r`-redrawn on a terminal, a line per size otherwise)."""
+    """A minimal progress bar on stderr: `\\r`-redrawn on a terminal; elsewhere (a log file) a
+    line at the end of every size and whenever another `step` of the work is done."""
 
-    def __init__(self, total: float, stream=None, width: int = 30):
+    def __init__(self, total: float, stream=None, width: int = 30, step: float = 0.1):
         self.total, self.done, self.width = max(float(total), 1.0), 0.0, width
         self.stream = sys.stderr if stream is None else stream
         self.tty = getattr(self.stream, "isatty", lambda: False)()
         self.t0 = time.perf_counter()
+        self.step, self.next = step, step
 
     def update(self, amount: float, label: str, final: bool = False) -> None:
         self.done += amount
-        if not (self.tty or final):
-            return
+        frac = self.done / self.total
+        if not self.tty:
+            if not final and frac < self.next:
+                return
+            while self.next <= frac:
+                self.next += self.step
         frac = min(self.done / self.total, 1.0)
         fill = int(round(frac * self.width))
         bar = "#" * fill + "." * (self.width - fill)

@@ -195,11 +195,27 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     size = reg_len[which]
     ids = reg_flat[np.repeat(reg_off[which], size) + _ranks(size)]
 
-    vin = _inside(vor.vertices, poly, tol)
-    good_vertex = np.concatenate([vin, [False]])  # index -1 -> the appended False
+    # finite cells (no vertex at infinity) as counter-clockwise corner lists
     owner = np.repeat(np.arange(n), size)
-    bad = np.bincount(owner, weights=~good_vertex[ids], minlength=n) > 0
-    good = (size >= 3) & ~bad
+    finite = (size >= 3) & (np.bincount(owner, weights=ids < 0, minlength=n) == 0)
+    fin_xy = vor.vertices[ids[np.repeat(finite, size)]]
+    fin_off = np.concatenate([[0], np.cumsum(size[finite])])
+    if fin_xy.shape[0]:
+        cw = _shoelace(fin_xy, fin_off) < 0
+        idx = np.arange(fin_xy.shape[0])
+        seg = np.repeat(np.arange(fin_off.size - 1), np.diff(fin_off))
+        idx = np.where(np.repeat(cw, np.diff(fin_off)), fin_off[seg] + fin_off[seg + 1] - 1 - idx, idx)
+        fin_xy = fin_xy[idx]
+    # domain edges each finite cell crosses (a corner on their outer side)
+    fin_owner = np.repeat(np.arange(fin_off.size - 1), np.diff(fin_off))
+    crossed = np.zeros((fin_off.size - 1, poly.shape[0]), dtype=bool)
+    for e, (p0, p1) in enumerate(zip(poly, np.roll(poly, -1, axis=0))):
+        d = p1 - p0
+        out = d[0] * (fin_xy[:, 1] - p0[1]) - d[1] * (fin_xy[:, 0] - p0[0]) < -tol * np.hypot(*d)
+        crossed[:, e] = np.bincount(fin_owner, weights=out, minlength=fin_off.size - 1) > 0
+    fin_ids = np.flatnonzero(finite)
+    good = np.zeros(n, dtype=bool)
+    good[fin_ids[~crossed.any(axis=1)]] = True
 
     # neighbours of every site (CSR) from the ridges
     ridges = np.asarray(vor.ridge_points, dtype=np.int64)
@@ -209,30 +225,33 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     nb = b[order]
     nb_off = np.concatenate([[0], np.cumsum(np.bincount(a, minlength=n))])
 
-    corners: list[np.ndarray] = []
     counts = np.zeros(n, dtype=np.int64)
     counts[good] = size[good]
-    # cells kept from Qhull, oriented counter-clockwise
-    keep_xy = vor.vertices[ids[np.repeat(good, size)]]
-    keep_off = np.concatenate([[0], np.cumsum(size[good])])
-    if keep_xy.shape[0]:
-        cw = _shoelace(keep_xy, keep_off) < 0
-        idx = np.arange(keep_xy.shape[0])
-        seg = np.repeat(np.arange(keep_off.size - 1), np.diff(keep_off))
-        rev = np.repeat(cw, np.diff(keep_off))
-        idx = np.where(rev, keep_off[seg] + keep_off[seg + 1] - 1 - idx, idx)
-        keep_xy = keep_xy[idx]
+    keep = good[fin_ids]
+    keep_xy = fin_xy[np.repeat(keep, np.diff(fin_off))]
     clipped = np.flatnonzero(~good)
+    slot = np.full(n, -1, dtype=np.int64)
+    slot[fin_ids] = np.arange(fin_ids.size)
     dom = [tuple(p) for p in poly.tolist()]
+    edges = [(float(q[1] - p[1]), float(p[0] - q[0]), float((q[1] - p[1]) * p[0] - (q[0] - p[0]) * p[1]))
+             for p, q in zip(poly, np.roll(poly, -1, axis=0))]
     extra = {}
     for i in clipped.tolist():
-        px, py = sites[i]
-        cell = dom
-        for j in nb[nb_off[i] : nb_off[i + 1]].tolist():
-            qx, qy = sites[j]
-            cell = _clip(cell, qx - px, qy - py, 0.5 * (qx * qx + qy * qy - px * px - py * py))
-            if not cell:
-                break
+        k = slot[i]
+        if k >= 0:  # a bounded cell: clip it by the domain edges it crosses
+            cell = [tuple(c) for c in fin_xy[fin_off[k] : fin_off[k + 1]].tolist()]
+            for e in np.flatnonzero(crossed[k]).tolist():
+                cell = _clip(cell, *edges[e])
+                if not cell:
+                    break
+        else:  # unbounded: the domain clipped by the bisectors with every Voronoi neighbour
+            px, py = sites[i]
+            cell = dom
+            for j in nb[nb_off[i] : nb_off[i + 1]].tolist():
+                qx, qy = sites[j]
+                cell = _clip(cell, qx - px, qy - py, 0.5 * (qx * qx + qy * qy - px * px - py * py))
+                if not cell:
+                    break
         cell = _dedupe(cell, tol)
         extra[i] = cell
         counts[i] = len(cell)
