@@ -22,7 +22,11 @@ triangle and vertex counts):
 - `loop jit fused`: per item one jitted function of all stages (the
   strongest loop: one dispatch per item);
 - `vmap stack`: `lepp.analyze_stack` (stages jitted under `vmap`);
-- `union`: `lepp.analyze_union` (one call of the kernels per device);
+- `map stack`: `lepp.analyze_stack(method="map")` (items one after another
+  under `lax.map`, inside one program per stage);
+- `union (S x T)`: `lepp.analyze_union` with the default packing, `S`
+  unions of `T` triangle slots (about `2^18` triangles each), run one after
+  another; `union (1 x T)`: everything in one union, for comparison;
 - `... mesh`: the same sharded over every device (`lepp.batch_mesh()`);
   only printed when there is more than one device.
 
@@ -130,22 +134,35 @@ def bench_case(B: int, n: int, repeats: int, dtype, vertex_counts: bool, seed: i
     dev_batch = lepp.TriangulationBatch(on_dev, batch.num_points, batch.num_triangles)
     row("vmap stack", *_measure(lambda: lepp.analyze_stack(dev_batch, vertex_counts=vertex_counts),
                                 repeats))
+    row("map stack", *_measure(lambda: lepp.analyze_stack(dev_batch, vertex_counts=vertex_counts,
+                                                          method="map"), repeats))
+
+    def on_device(u):
+        return lepp.TriangulationUnion(
+            lepp.TriangulationBatch(jax.tree.map(jnp.asarray, u.packed.stack), u.packed.num_points,
+                                    u.packed.num_triangles), u.point_offsets, u.triangle_offsets)
+
     union = lepp.TriangulationUnion.from_triangulations(tris)
-    dev_union = lepp.TriangulationUnion(
-        lepp.TriangulationBatch(jax.tree.map(jnp.asarray, union.packed.stack), union.packed.num_points,
-                                union.packed.num_triangles),
-        union.point_offsets, union.triangle_offsets)
-    row("union", *_measure(lambda: lepp.analyze_union(dev_union, vertex_counts=vertex_counts), repeats))
+    dev_union = on_device(union)
+    S, Tu = union.packed.stack.triangles.shape[:2]
+    row(f"union ({S} x {Tu})", *_measure(
+        lambda: lepp.analyze_union(dev_union, vertex_counts=vertex_counts), repeats))
+    if S > 1:
+        one = on_device(lepp.TriangulationUnion.from_triangulations(tris, num_shards=1))
+        row(f"union (1 x {one.packed.stack.triangles.shape[1]})", *_measure(
+            lambda: lepp.analyze_union(one, vertex_counts=vertex_counts), repeats))
     if ndev > 1:
         sb = lepp.shard_batch(batch, mesh)
         row("vmap stack mesh", *_measure(
             lambda: lepp.analyze_stack(sb, vertex_counts=vertex_counts, mesh=mesh), repeats))
-        su = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(tris, num_shards=ndev), mesh)
-        row("union mesh", *_measure(
+        su = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(tris, shard_multiple=ndev), mesh)
+        S2, T2 = su.packed.stack.triangles.shape[:2]
+        row(f"union mesh ({S2} x {T2})", *_measure(
             lambda: lepp.analyze_union(su, vertex_counts=vertex_counts, mesh=mesh), repeats))
 
     # --- host split and end to end -----------------------------------------
     res = jax.block_until_ready(lepp.analyze_union(dev_union, vertex_counts=vertex_counts))
+    assert int(np.max(np.asarray(res.arrays.error))) == 0
     t_split = statistics.median(_timed(lambda: union.split(res)) for _ in range(3))
     print(f"  host split (union -> {B} RegionAnalysis): {t_split * 1e3:.1f} ms")
     for form in ("stack", "union"):

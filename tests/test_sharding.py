@@ -84,15 +84,22 @@ SCRIPT = textwrap.dedent(
 )
 
 
-def test_two_host_devices_equal_one(tmp_path):
-    script = tmp_path / "sharded.py"
-    script.write_text(SCRIPT)
+TESTS_DIR = os.path.dirname(os.path.abspath(__file__))
+
+
+def two_device_env() -> dict:
+    """Environment of a CPU-only JAX process with two host devices."""
     env = dict(os.environ)
     env["XLA_FLAGS"] = (env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2").strip()
     env["JAX_PLATFORMS"] = "cpu"
-    tests_dir = os.path.dirname(os.path.abspath(__file__))
-    proc = subprocess.run([sys.executable, str(script), tests_dir], env=env, capture_output=True,
-                          text=True, timeout=600)
+    return env
+
+
+def test_two_host_devices_equal_one(tmp_path):
+    script = tmp_path / "sharded.py"
+    script.write_text(SCRIPT)
+    proc = subprocess.run([sys.executable, str(script), TESTS_DIR], env=two_device_env(),
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "SHARDING-OK" in proc.stdout
 
@@ -166,13 +173,10 @@ def test_two_processes_with_jax_distributed(tmp_path):
     """Multi-host use on one machine: 2 processes x 2 CPU devices, each with its own items."""
     script = tmp_path / "worker.py"
     script.write_text(WORKER)
-    env = dict(os.environ)
-    env["XLA_FLAGS"] = (env.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2").strip()
-    env["JAX_PLATFORMS"] = "cpu"
+    env = two_device_env()
     env["JAX_ENABLE_X64"] = "1"
-    tests_dir = os.path.dirname(os.path.abspath(__file__))
     port = str(_free_port())
-    procs = [subprocess.Popen([sys.executable, str(script), str(i), "2", port, tests_dir], env=env,
+    procs = [subprocess.Popen([sys.executable, str(script), str(i), "2", port, TESTS_DIR], env=env,
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for i in range(2)]
     outs = []
     try:

@@ -455,9 +455,9 @@ def _put(x, mesh: Mesh):
 
 
 def _check_mesh(n: int, mesh: Mesh | None, what: str) -> None:
-    if mesh is not None and n % _local_multiple(mesh):
+    if mesh is not None and n % mesh.size:
         raise ValueError(f"{what} ({n}) is not a multiple of the mesh's devices "
-                         f"({_local_multiple(mesh)}): place it with lepp.shard_batch first")
+                         f"({mesh.size}): place it with lepp.shard_batch first")
 
 
 # --- kernels over the batch axis ---------------------------------------------
