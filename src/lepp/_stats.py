@@ -232,7 +232,7 @@ def _chunks(tris: Sequence[Triangulation], budget: int) -> list[list[int]]:
 
 
 def table_rows(tris: Sequence[Triangulation], repair: str = "max-area", *,
-               max_union_triangles: int = 1 << 20,
+               max_union_triangles: int = 1 << 18,
                callback: Callable[[int], None] | None = None) -> list[dict]:
     """`table_row` of the mesh of every triangulation, batched (host; not jittable).
 
@@ -243,7 +243,9 @@ def table_rows(tris: Sequence[Triangulation], repair: str = "max-area", *,
     - `max_union_triangles`: consecutive items are meshed together as one
       disjoint union of at most this many triangles (a larger item runs
       alone), padded to a power-of-two bucket so that unions of a bucket
-      share one compiled shape.
+      share one compiled shape. The default, 2^18, measured about 30% faster
+      than 2^20 at 5 x 1e5 and 20 x 1e4 points (cache; `benchmarks/bench_stats.py`
+      for the batched-vs-loop comparison).
     - `callback`: called with the number of items done after every union.
 
     **Returns:** one dict per item, in order, equal to
@@ -258,11 +260,15 @@ def table_rows(tris: Sequence[Triangulation], repair: str = "max-area", *,
     out: list[dict] = []
     for group in _chunks(tris, int(max_union_triangles)):
         items = [tris[i] for i in group]
-        union = TriangulationUnion.from_triangulations(items, num_shards=1)
-        packed = jax.tree.map(lambda x: np.asarray(x)[0], union.packed.stack)
-        m = build_mesh(packed, repair)
-        out.extend(_rows(_item_counts(m, np.asarray(union.point_offsets)[0],
-                                      np.asarray(union.triangle_offsets)[0])))
+        if len(items) == 1:  # a large item alone: pad it, no union to build
+            t = items[0]
+            m = build_mesh(t.pad(bucket_size(t.num_triangles), bucket_size(t.num_points)), repair)
+            poff, toff = [0, t.num_points], [0, t.num_triangles]
+        else:
+            union = TriangulationUnion.from_triangulations(items, num_shards=1)
+            m = build_mesh(jax.tree.map(lambda x: np.asarray(x)[0], union.packed.stack), repair)
+            poff, toff = np.asarray(union.point_offsets)[0], np.asarray(union.triangle_offsets)[0]
+        out.extend(_rows(_item_counts(m, poff, toff)))
         if callback is not None:
             callback(len(group))
     return out
@@ -422,7 +428,7 @@ class _Progress:
 
 def stats_table(sizes: Sequence[int], seeds: int | Sequence[int] = 5, *, repair: str = "max-area",
                 voronoi: str | None = "hull", triangulator: str = "triangle",
-                seeds_per_size: dict | None = None, max_union_triangles: int = 1 << 20,
+                seeds_per_size: dict | None = None, max_union_triangles: int = 1 << 18,
                 progress: bool = False, stream=None) -> StatsTable:
     """Table 1 of the paper for uniform random points, over several seeds per size.
 
