@@ -191,3 +191,23 @@ def test_read_triangulation_rejects_other_cells(tmp_path):
     meshio.write_points_cells(tmp_path / "q2.vtu", pts * [1, 1, 0], [("quad", np.array([[0, 1, 2, 3]]))])
     p = lepp.read_polygons(tmp_path / "q2.vtu")
     np.testing.assert_array_equal(p.offsets, [0, 4])
+
+
+def test_load_mesh_by_extension(points_mesh, tmp_path):
+    m = points_mesh
+    pts = m.points[:300]  # without the padding points
+    np.save(tmp_path / "p.npy", pts)
+    np.savetxt(tmp_path / "p.txt", pts, fmt="%.17g")
+    for name in ("p.npy", "p.txt"):
+        got, dom = lepp.load_mesh(tmp_path / name)
+        assert dom is None and isinstance(got, lepp.PolygonMesh)
+        assert np.array_equal(got.vertices, lepp.mesh(pts).vertices)
+    lepp.write_mesh(tmp_path / "m.vtu", m)
+    got, _ = lepp.load_mesh(tmp_path / "m.vtu")
+    assert isinstance(got, lepp.Polygons) and np.array_equal(got.vertices, m.vertices)
+    got, dom = lepp.load_mesh(os.path.join(DATA, "face.poly"), min_angle=20)
+    assert isinstance(dom, lepp.Domain) and "q20" in dom.switches and got.num_polygons > 15
+    got, _ = lepp.load_mesh(os.path.join(DATA, "A.1.ele"))
+    assert got.triangulation.num_triangles == len(tr.load(DATA, "A.1")["triangles"])
+    with pytest.raises(ValueError, match="apply to .poly input only"):
+        lepp.load_mesh(tmp_path / "p.npy", min_angle=20)

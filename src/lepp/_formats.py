@@ -26,7 +26,7 @@ import os
 
 import numpy as np
 
-__all__ = ["Polygons", "read_triangulation", "read_polygons", "write_mesh", "polygon_cell_data"]
+__all__ = ["Polygons", "read_triangulation", "read_polygons", "write_mesh", "polygon_cell_data", "load_mesh"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -264,3 +264,46 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
         out.write(path, file_format=file_format)
     except (meshio.ReadError, meshio.WriteError, KeyError) as e:  # ReadError: unknown extension
         raise ValueError(f"meshio cannot write {path}: {e}") from None
+
+
+def load_mesh(path, *, repair: str = "max-area", **triangulate_options):
+    """Polygon mesh of any input file: read a mesh, or make one.
+
+    **Arguments:**
+
+    - `path`, by extension: `.poly` (a PSLG: triangulated with
+      `triangulate_pslg(path, **triangulate_options)`, then `lepp.mesh`);
+      `.ele`, or `.node` with an `.ele` beside it (a triangulation, meshed);
+      `.node` alone, `.npy` and other extensions meshio does not know (a
+      point set, `lepp._io.read_points`, Delaunay-triangulated and meshed);
+      `.off` and every meshio format (a polygon mesh, `read_polygons`).
+    - `repair`: the repair criterion of `lepp.mesh` when a mesh is made.
+
+    **Returns:** `(mesh, domain)`: a `PolygonMesh` (or `Polygons` for a mesh
+    file, which has no triangulation) and the `Domain` for `.poly` input
+    (else None). Raises `ValueError` for unreadable input, or for
+    triangulation options given with an input that is not a `.poly`.
+    """
+    from ._mesh import mesh as make_mesh
+    from ._pslg import mesh_domain
+    from ._triangulation import Triangulation
+
+    path = os.fspath(path)
+    low = path.lower()
+    if low.endswith(".poly"):
+        return mesh_domain(path, repair=repair, **triangulate_options)
+    if any(v is not None and v is not False and v != "" for v in triangulate_options.values()):
+        raise ValueError(f"{path}: triangulation options {sorted(triangulate_options)} apply to .poly input only")
+    ext = os.path.splitext(low)[1]
+    if ext == ".ele" or (ext == ".node" and os.path.exists(path[: -len(".node")] + ".ele")):
+        return make_mesh(read_triangulation(path), repair=repair), None
+    if ext == ".node" or ext == ".npy":
+        from ._io import read_points
+
+        return make_mesh(read_points(path), repair=repair), None
+    meshio_ext = ext in _meshio().extension_to_filetypes if ext != ".off" else True
+    if meshio_ext:
+        return read_polygons(path), None
+    from ._io import read_points
+
+    return make_mesh(Triangulation.from_points(read_points(path)), repair=repair), None
