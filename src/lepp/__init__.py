@@ -115,7 +115,7 @@ __all__ += ["VoronoiCells", "voronoi_cells", "unit_square", "PAPER_TABLE1", "Sta
 
 from ._pslg import PSLG, Domain, mesh_domain, read_poly, triangulate_pslg, write_poly
 from ._quality import METRICS, PolygonQuality, kernel_areas, polygon_quality
-from ._formats import Polygons, polygon_cell_data, read_polygons, read_triangulation, write_mesh
+from ._formats import Polygons, load_mesh, polygon_cell_data, read_polygons, read_triangulation, write_mesh
 
 __all__ += [
     "PSLG",
@@ -133,4 +133,5 @@ __all__ += [
     "read_triangulation",
     "write_mesh",
     "polygon_cell_data",
+    "load_mesh",
 ]
