@@ -247,3 +247,22 @@ def test_quality_input_checks():
         lepp.polygon_quality(pts, off, verts + 1)
     q = lepp.polygon_quality(pts, np.zeros(1, int), np.zeros(0, int))
     assert len(q) == 0 and np.isnan(q.summary()["area"]["mean"])
+
+
+def test_text_report_and_histograms():
+    names = list(SHAPES)
+    q = lepp.polygon_quality(*csr([SHAPES[n] for n in names]))
+    text = q.report()
+    assert text.splitlines()[0] == f"{len(names)} polygons"
+    row = next(line for line in text.splitlines() if line.startswith("num_edges"))
+    np.testing.assert_allclose([float(x) for x in row.split()[1:]], [3, np.mean([len(SHAPES[n]) for n in names]), 12],
+                               rtol=1e-5)
+    hist = q.report(hist=True, bins=4, width=10).split("\n\n")
+    assert len(hist) == 1 + len(lepp.METRICS)
+    for block in hist[1:]:
+        lines = block.splitlines()
+        assert sum(int(line.split()[-1]) for line in lines[1:]) == len(names), lines[0]
+    convex = hist[1 + list(lepp.METRICS).index("convex")].splitlines()
+    assert [line.split()[0] for line in convex[1:]] == ["0", "1"] and int(convex[2].split()[-1]) == 3  # square, triangle, straight
+    with pytest.raises(ValueError):
+        q.report(hist=True, bins=0)

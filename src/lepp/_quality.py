@@ -94,6 +94,39 @@ class PolygonQuality:
         return out
 
 
+    def report(self, hist: bool = False, bins: int = 10, width: int = 40) -> str:
+        """A text table of min / mean / max per metric; with `hist`, a text histogram of each.
+
+        Histograms have `bins` equal bins between the metric's min and max
+        (booleans and counts with few values: one bar per value), bars up to
+        `width` characters.
+        """
+        if bins < 1 or width < 1:
+            raise ValueError("bins and width must be positive")
+        lines = [f"{len(self)} polygons", f"{'metric':<14}{'min':>13}{'mean':>13}{'max':>13}"]
+        for k, st in self.summary().items():
+            lines.append(f"{k:<14}{st['min']:>13.6g}{st['mean']:>13.6g}{st['max']:>13.6g}")
+        if hist and len(self):
+            for k, v in self.as_dict().items():
+                x = np.asarray(v, dtype=np.float64)
+                x = x[np.isfinite(x)]
+                values = np.unique(x)
+                if values.size <= bins and np.all(values == np.round(values)):
+                    labels = [f"{u:g}" for u in values]
+                    counts = np.array([(x == u).sum() for u in values])
+                else:
+                    counts, edges = np.histogram(x, bins=bins)
+                    labels = [f"[{lo:.4g}, {hi:.4g}{']' if i == bins - 1 else ')'}"
+                              for i, (lo, hi) in enumerate(zip(edges[:-1], edges[1:]))]
+                lines.append("")
+                lines.append(k)
+                top = max(int(counts.max()), 1)
+                lw = max(len(t) for t in labels)
+                for t, c in zip(labels, counts.tolist()):
+                    lines.append(f"  {t:>{lw}} {'#' * int(round(width * c / top)):<{width}} {c}")
+        return "\n".join(lines)
+
+
 @functools.partial(jax.jit, static_argnames=("num_polygons",))
 def _vertex_metrics(cur, nxt, prv, owner, valid, num_polygons: int):
     """Per-polygon reductions of per-vertex quantities. Jittable.
