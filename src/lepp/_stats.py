@@ -108,6 +108,10 @@ def polygon_convexity(points, offsets, vertices, rtol: float = 1e-12) -> np.ndar
     A polygon is convex when it turns left (or goes straight) at every
     vertex: the cross product of its incoming and outgoing edges is `>=
     -rtol |e_in| |e_out|` (a straight angle does not break convexity).
+    `lepp.polygon_quality(...).convex` answers the same question (the tests
+    check that they agree) but also computes the kernel of every non-convex
+    polygon (most of them), which costs far more; this float64 NumPy pass is what
+    the table needs.
     """
     offsets = np.asarray(offsets, dtype=np.int64)
     vertices = np.asarray(vertices, dtype=np.int64)

@@ -21,6 +21,8 @@ import dataclasses
 
 import numpy as np
 
+from ._quality import _shoelace64
+
 __all__ = ["VoronoiCells", "voronoi_cells", "unit_square"]
 
 
@@ -80,14 +82,11 @@ class VoronoiCells:
 
 
 def _shoelace(xy: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Signed area of CSR polygons given by corner coordinates `xy` `(N, 2)`."""
-    if xy.shape[0] == 0:
-        return np.zeros(offsets.shape[0] - 1)
-    nxt = np.arange(xy.shape[0]) + 1
-    nxt[offsets[1:] - 1] = offsets[:-1]
-    q = xy[nxt]
-    cross = xy[:, 0] * q[:, 1] - q[:, 0] * xy[:, 1]
-    return 0.5 * np.add.reduceat(cross, offsets[:-1])
+    """Signed area of CSR polygons given by corner coordinates `xy` `(N, 2)` (every polygon non-empty)."""
+    P = offsets.shape[0] - 1
+    if P == 0 or xy.shape[0] == 0:
+        return np.zeros(P)
+    return _shoelace64(xy, np.asarray(offsets, dtype=np.int64), np.arange(xy.shape[0]), np.arange(P))
 
 
 def _as_domain(domain, sites: np.ndarray) -> np.ndarray:
