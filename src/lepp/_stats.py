@@ -382,12 +382,11 @@ class StatsTable:
         return "\n".join(lines) + "\n"
 
     def write(self, csv: str | None = None, json_path: str | None = None, markdown: str | None = None) -> None:
-        """Write the CSV, JSON and/or Markdown forms (each replaced atomically)."""
-        from ._io import _atomic_write
-
+        """Write the CSV, JSON and/or Markdown forms (UTF-8 text files)."""
         for path, text in ((csv, self.to_csv), (json_path, self.to_json), (markdown, self.to_markdown)):
             if path:
-                _atomic_write(path, text().encode())
+                with open(path, "w", encoding="utf-8") as f:
+                    f.write(text())
 
 
 def _exp(n: int) -> str:
