@@ -17,13 +17,14 @@ Columns (paper, Table 1, plus what it lacks):
 | `voronoi_cells`, `voronoi_edges_per_cell`, `cells_per_polygon` | the clipped Voronoi diagram of the same points (`lepp.voronoi_cells`) |
 
 Many small meshes go through the batched path: consecutive items are laid
-end to end in one disjoint union (`lepp.TriangulationUnion`, as the batched
-kernels do), padded to a power-of-two bucket, and `lepp.mesh` runs once on the
-union. No edge joins two items, so labels, regions, the repair and the
+end to end in disjoint unions of at most 2^18 triangles
+(`lepp.TriangulationUnion`, as the batched kernels do), padded to a
+power-of-two bucket, and `lepp.mesh` runs once per union. No edge joins two items, so labels, regions, the repair and the
 boundary walk act on every item exactly as they would alone (the tests check
 this item by item); one compiled shape serves every union of a bucket, and
 the host repair is vectorised over all the items' tips at once. A hundred
-meshes of 1000 points take well under a second once compiled.
+meshes of 1000 points take well under a second once compiled
+(`benchmarks/bench_stats.py`). Larger items are meshed one by one, padded.
 
 Everything here runs on the host around jitted stages; nothing is jittable.
 """
