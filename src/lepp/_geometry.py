@@ -135,6 +135,10 @@ def group_perimeters(points, triangles, boundary, group, num_groups: int | None 
     """
     G = _num_groups(group, num_groups)
     T = triangles.shape[0]
+    # only half-edges of kept groups count: this leaves out the padding triangles
+    # (degenerate, zero-length edges: no sqrt(0) in the gradient)
+    kept = (group >= 0) & (group < G)
+    boundary = boundary & jnp.repeat(kept, 3, total_repeat_length=3 * T)
     # region_perimeters counts the frontier half-edges: mark exactly `boundary`.
     labels = jnp.where(boundary, EdgeLabel.FRONTIER, EdgeLabel.INTERNAL).astype(jnp.int8)
     # with every triangle its own segment it gives per-triangle boundary lengths
