@@ -297,18 +297,13 @@ def _double_wound_fan(k=7):
     return pts, [[0, 1 + i, 1 + (i + 1) % k] for i in range(k)]
 
 
-@pytest.mark.xfail(
-    reason="known gap: from_arrays detects overlaps only across a shared edge; triangles that "
-    "overlap without sharing an edge, or a vertex fan that winds twice, are accepted",
-    strict=False,
-)
 @pytest.mark.parametrize(
     "case",
     [
         (np.array([[0.0, 0.0], [4.0, 0.0], [0.0, 4.0], [1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]), [[0, 1, 2], [3, 4, 5]]),
         _double_wound_fan(),
     ],
-    ids=["disjoint-edges", "fan-winding-twice"],
+    ids=["nested-piece", "fan-winding-twice"],
 )
 def test_overlap_without_shared_edge(case):
     with pytest.raises(ValueError, match="overlap"):
@@ -453,3 +448,31 @@ def test_triangulation_is_a_pytree():
     assert isinstance(doubled, lepp.Triangulation)
     area = jax.jit(lambda t: lepp.triangle_areas(t.points, t.triangles).sum())(tri)
     assert float(area) == pytest.approx(tri.area(), rel=1e-12)
+
+
+def test_overlap_crossing_boundaries():
+    # two triangles whose boundaries cross (no shared vertex)
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [1.0, 1.5], [3.0, 1.5], [1.0, -1.0]])
+    with pytest.raises(ValueError, match="overlap"):
+        lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [3, 5, 4]])
+
+
+def test_overlap_boundary_fan_beyond_full_turn():
+    # a boundary vertex whose open fan turns 1.5 times around it
+    k = 9
+    ang = np.arange(k + 1) * (3 * np.pi / k)
+    pts = np.vstack([[0.0, 0.0], np.c_[np.cos(ang), np.sin(ang)] * (1 + 0.1 * np.arange(k + 1))[:, None]])
+    tris = [[0, 1 + i, 2 + i] for i in range(k)]
+    with pytest.raises(ValueError, match="overlap"):
+        lepp.Triangulation.from_arrays(pts, tris)
+
+
+def test_valid_meshes_with_holes_pass_overlap_check():
+    import triangle as tr
+
+    sq = tr.get_data("square_circle_hole") if hasattr(tr, "get_data") else None
+    if sq is None:
+        pytest.skip("triangle sample data unavailable")
+    out = tr.triangulate(sq, "pq")
+    tri = lepp.Triangulation.from_arrays(out["vertices"], out["triangles"])
+    assert tri.num_triangles == len(out["triangles"])

@@ -264,6 +264,138 @@ def _check_manifold_vertices(tris: np.ndarray, twins: np.ndarray, num_points: in
         )
 
 
+def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> None:
+    """Reject triangulations that overlap without sharing an edge (host, NumPy).
+
+    1. Around every interior vertex the triangles must wind exactly once: the
+       number of corner wedges (each under pi, counter-clockwise) that the ray
+       `+x` from the vertex crosses is its winding number. Around a boundary
+       vertex the corner angles must add up to less than 2 pi.
+    2. No two boundary edges may cross or touch except at a shared endpoint.
+    3. Each boundary loop's triangles are covered once: the winding number
+       of all boundary edges around one triangle centroid per loop is 1 (a
+       separate piece lying wholly inside another one gets 2).
+    """
+    nh = twins.shape[0]
+    V = pts.shape[0]
+    p = pts.astype(np.float64)
+    v = tris.reshape(-1)
+    nxt = np.roll(tris, -1, axis=1).reshape(-1)
+    prv = np.roll(tris, 1, axis=1).reshape(-1)
+    uy = p[nxt, 1] - p[v, 1]
+    wy = p[prv, 1] - p[v, 1]
+    crossings = np.bincount(v[(uy <= 0) & (wy > 0)], minlength=V)
+    boundary_he = np.flatnonzero(twins >= nh)
+    on_boundary = np.zeros(V, dtype=bool)
+    on_boundary[v[boundary_he]] = True
+    used = np.bincount(v, minlength=V) > 0
+    bad = np.flatnonzero(used & ~on_boundary & (crossings != 1))
+    if bad.size:
+        k = int(bad[0])
+        raise ValueError(
+            f"triangles overlap: the triangles around vertex {k} wind {int(crossings[k])} times around it "
+            f"({bad.size} such vertices)"
+        )
+    corners = np.flatnonzero(on_boundary[v])
+    if corners.size:
+        c = v[corners]
+        ux, uy2 = p[nxt[corners], 0] - p[c, 0], p[nxt[corners], 1] - p[c, 1]
+        wx, wy2 = p[prv[corners], 0] - p[c, 0], p[prv[corners], 1] - p[c, 1]
+        ang = np.arctan2(ux * wy2 - uy2 * wx, ux * wx + uy2 * wy2)
+        total = np.bincount(c, weights=ang, minlength=V)
+        over = np.flatnonzero(total > 2 * np.pi * (1 + 1e-9))
+        if over.size:
+            k = int(over[0])
+            raise ValueError(
+                f"triangles overlap: their corner angles at boundary vertex {k} add up to "
+                f"{total[k] / np.pi:.3f} pi (> 2 pi)"
+            )
+    _check_boundary_edges_disjoint(p, v[boundary_he], nxt[boundary_he])
+    _check_single_cover(p, tris, v[boundary_he], nxt[boundary_he], boundary_he)
+
+
+def _check_single_cover(p, tris, a, b, he) -> None:
+    """Winding number of the boundary around one centroid per boundary loop must be 1."""
+    if not a.size:
+        return
+    V = p.shape[0]
+    out = np.full(V, -1, dtype=np.int64)
+    out[a] = np.arange(a.size)
+    succ = out[b]  # next boundary edge of the loop
+    leader = np.arange(a.size)
+    ptr = succ.copy()
+    for _ in range(int(np.ceil(np.log2(max(a.size, 2)))) + 1):
+        leader = np.minimum(leader, leader[ptr])
+        ptr = ptr[ptr]
+    firsts = np.unique(leader)
+    q = p[tris[he[firsts] // 3]].mean(axis=1)  # (L, 2) points inside the domain
+    ay, by = p[a, 1][None, :], p[b, 1][None, :]
+    ax, bx = p[a, 0][None, :], p[b, 0][None, :]
+    step = max(1, (1 << 24) // a.size)
+    wn = np.empty(q.shape[0], dtype=np.int64)
+    for i in range(0, q.shape[0], step):
+        qx, qy = q[i : i + step, 0:1], q[i : i + step, 1:2]
+        side = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+        up = (ay <= qy) & (qy < by) & (side > 0)
+        down = (by <= qy) & (qy < ay) & (side < 0)
+        wn[i : i + step] = up.sum(axis=1) - down.sum(axis=1)
+    bad = np.flatnonzero(wn != 1)
+    if bad.size:
+        t = int(he[firsts[bad[0]]] // 3)
+        raise ValueError(f"triangles overlap: triangle {t} is covered {int(wn[bad[0]])} times by the triangulation")
+
+
+def _check_boundary_edges_disjoint(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """Raise `ValueError` if two boundary edges `a[i] -> b[i]` cross or touch (sweep over x)."""
+    if a.size < 3:
+        return
+    x0 = np.minimum(p[a, 0], p[b, 0])
+    x1 = np.maximum(p[a, 0], p[b, 0])
+    order = np.argsort(x0, kind="stable")
+    a, b, x0, x1 = a[order], b[order], x0[order], x1[order]
+    # candidates: j > i with x0[j] <= x1[i]
+    stop = np.searchsorted(x0, x1, side="right")
+    counts = stop - np.arange(a.size) - 1
+
+    chunk = 1 << 22
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    rows = np.arange(a.size)
+    lo = 0
+    while lo < a.size:
+        hi = int(np.searchsorted(starts, starts[lo] + chunk, side="right"))
+        hi = max(hi, lo + 1)
+        r = rows[lo:hi]
+        i = np.repeat(r, counts[r])
+        if i.size:
+            j = i + 1 + (np.arange(i.size) - np.repeat(starts[r] - starts[lo], counts[r]))
+            _segments_cross(p, a[i], b[i], a[j], b[j])
+        lo = hi
+
+
+
+def _segments_cross(p, a, b, c, d) -> None:
+    share = (a == c) | (a == d) | (b == c) | (b == d)
+    a, b, c, d = a[~share], b[~share], c[~share], d[~share]
+    if not a.size:
+        return
+
+    def orient(u, v, w):
+        return (p[v, 0] - p[u, 0]) * (p[w, 1] - p[u, 1]) - (p[v, 1] - p[u, 1]) * (p[w, 0] - p[u, 0])
+
+    def within(u, v, w):  # w inside the bounding box of segment u v
+        return ((np.minimum(p[u, 0], p[v, 0]) <= p[w, 0]) & (p[w, 0] <= np.maximum(p[u, 0], p[v, 0]))
+                & (np.minimum(p[u, 1], p[v, 1]) <= p[w, 1]) & (p[w, 1] <= np.maximum(p[u, 1], p[v, 1])))
+
+    o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+    hit = ((o1 * o2 < 0) & (o3 * o4 < 0)) | ((o1 == 0) & within(a, b, c)) | ((o2 == 0) & within(a, b, d)) \
+        | ((o3 == 0) & within(c, d, a)) | ((o4 == 0) & within(c, d, b))
+    if hit.any():
+        k = int(np.flatnonzero(hit)[0])
+        raise ValueError(
+            f"triangles overlap: boundary edges ({a[k]}, {b[k]}) and ({c[k]}, {d[k]}) cross"
+        )
+
+
 @jax.tree_util.register_dataclass
 @dataclasses.dataclass(frozen=True)
 class Triangulation:
@@ -305,7 +437,7 @@ class Triangulation:
 
     # -- builders ----------------------------------------------------------
     @classmethod
-    def from_arrays(cls, points, triangles, neighbors=None) -> "Triangulation":
+    def from_arrays(cls, points, triangles, neighbors=None, *, check_overlap: bool = True) -> "Triangulation":
         """Build from arrays the user already has.
 
         **Arguments:**
@@ -317,6 +449,9 @@ class Triangulation:
           opposite vertex `j`, `-1` on the boundary (Triangle's `.neigh` and
           `scipy.spatial.Delaunay.neighbors` use this convention). Without it
           twins are found by sorting edge keys.
+        - `check_overlap`: also reject triangles that overlap without sharing
+          an edge (winding fans, crossing boundaries); costs one pass over the
+          corners. `from_points` turns it off: Delaunay output is embedded.
 
         Raises `ValueError` for non-finite coordinates, fewer than 3 points,
         indices out of range, repeated or collinear triangle vertices, an edge
@@ -331,6 +466,8 @@ class Triangulation:
         else:
             twins = twins_from_neighbors(tris, neighbors, flipped)
         _check_manifold_vertices(tris, twins, pts.shape[0])
+        if check_overlap:
+            _check_embedded(pts, tris, twins)
         T = tris.shape[0]
         return cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
 
@@ -352,7 +489,7 @@ class Triangulation:
         pts = _as_points(points)
         _check_point_set(pts)
         tris, nb = _delaunay(pts, method)
-        return cls.from_arrays(pts, tris, nb)
+        return cls.from_arrays(pts, tris, nb, check_overlap=False)
 
     @classmethod
     def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
