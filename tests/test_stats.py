@@ -317,3 +317,21 @@ def test_figure7_example_writes_a_png(tmp_path):
     info = mod.figure7(str(out), n=300, seed=1)
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert info["voronoi_cells"] == 300 and info["polygons"] < 300
+
+
+def test_lepp_stats_command(tmp_path, monkeypatch, capsys):
+    """`lepp stats` through the command registry: table on stdout, files written, bad input -> status 2."""
+    cli = pytest.importorskip("lepp._cli")
+    monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
+    out = tmp_path / "t.csv"
+    md = tmp_path / "t.md"
+    rc = cli.main(["stats", "--sizes", "10,12", "--seeds", "2", "--voronoi", "none", "-q",
+                   "--csv", str(out), "--markdown", str(md)])
+    assert rc == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("| n | seeds | Sites |") and "| 12 | 2 |" in printed
+    assert [line.split(",")[0] for line in out.read_text().splitlines()] == ["n", "10", "12"]
+    assert md.read_text() == printed[: len(md.read_text())]
+    assert cli.main(["stats", "--sizes", "1e1,abc", "-q"]) == 2
+    assert cli.main(["stats", "--sizes", "1e1", "--seeds", "0", "-q"]) == 2
+    assert cli.main(["stats", "--csv", str(tmp_path / "missing" / "t.csv"), "-q"]) == 2

@@ -536,8 +536,8 @@ def _parse_seeds_at(items) -> dict:
     return out
 
 
-def add_stats_arguments(parser) -> None:
-    """Add the `lepp stats` options to an `argparse` parser."""
+def add_stats_arguments(parser, quiet: bool = True) -> None:
+    """Add the `lepp stats` options to an `argparse` parser (`quiet`: also `--quiet`)."""
     parser.add_argument("--sizes", default="1e1,1e2,1e3,1e4",
                         help="comma-separated point counts, e.g. 1e1,1e2,1e3,1e4,1e5,1e6 (default 1e1..1e4)")
     parser.add_argument("--seeds", type=int, default=5, help="random seeds 0..SEEDS-1 per size (default 5)")
@@ -553,11 +553,15 @@ def add_stats_arguments(parser) -> None:
     parser.add_argument("--json", metavar="PATH", help="write summary, per-seed rows and settings as JSON")
     parser.add_argument("--markdown", metavar="PATH", help="write the table as Markdown (mean ± sd)")
     parser.add_argument("--paper", action="store_true", help="also print the paper's Table 1")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    if quiet:
+        parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def run_stats(args) -> int:
-    """Run `lepp stats` from parsed `args`; prints the Markdown table, writes the files asked for."""
+def table_from_args(args, stream=None) -> tuple[StatsTable, float]:
+    """The `StatsTable` that parsed `lepp stats` options ask for, and the seconds it took.
+
+    The progress bar goes to `stream` (default stderr) unless `args.quiet`.
+    """
     sizes = _parse_sizes(args.sizes)
     if args.seeds < 1:
         raise ValueError("--seeds must be >= 1")
@@ -565,21 +569,38 @@ def run_stats(args) -> int:
     table = stats_table(sizes, args.seeds, repair=args.repair,
                         voronoi=None if args.voronoi == "none" else args.voronoi,
                         triangulator=args.triangulator, seeds_per_size=_parse_seeds_at(args.seeds_at),
-                        progress=not args.quiet)
-    elapsed = time.perf_counter() - t0
-    table.write(csv=args.csv, json_path=args.json, markdown=args.markdown)
-    print(table.to_markdown(), end="")
+                        progress=not args.quiet, stream=stream)
+    return table, time.perf_counter() - t0
+
+
+def stats_outputs(table: StatsTable, args) -> list[tuple[str, str]]:
+    """`(path, text)` of every output file the options ask for."""
+    return [(path, text()) for path, text in ((args.csv, table.to_csv), (args.json, table.to_json),
+                                              (args.markdown, table.to_markdown)) if path]
+
+
+def stats_report(table: StatsTable, args, seconds: float) -> str:
+    """What `lepp stats` prints: the Markdown table, the paper's if asked, and the times."""
+    out = table.to_markdown()
     if args.paper:
-        print("\nThe paper's Table 1 (one point set per size):\n")
-        print(paper_markdown(), end="")
+        out += "\nThe paper's Table 1 (one point set per size):\n\n" + paper_markdown()
     per = ", ".join(f"{_exp(n)}: {s:.1f} s" for n, s in zip(table.sizes, table.seconds))
-    print(f"\n{elapsed:.1f} s in all ({per}); repair {table.repair}, "
-          f"Voronoi {table.voronoi or 'skipped'}, triangulator {table.triangulator}")
+    return out + (f"\n{seconds:.1f} s in all ({per}); repair {table.repair}, "
+                  f"Voronoi {table.voronoi or 'skipped'}, triangulator {table.triangulator}\n")
+
+
+def run_stats(args) -> int:
+    """Run `lepp stats` from parsed `args` (standalone form): print the report, write the files."""
+    table, seconds = table_from_args(args)
+    for path, text in stats_outputs(table, args):
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    print(stats_report(table, args, seconds), end="")
     return 0
 
 
 def main(argv=None) -> int:
-    """`python -m lepp._stats ...`: the `lepp stats` command on its own."""
+    """`python -m lepp._stats ...`: the `lepp stats` command without the `lepp` entry point."""
     import argparse
 
     parser = argparse.ArgumentParser(prog="lepp stats", description="The paper's Table 1 over random seeds, "
