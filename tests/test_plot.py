@@ -178,3 +178,22 @@ def test_hundred_thousand_polygons_draw(tmp_path):
     fig.savefig(tmp_path / "big.png", dpi=100)
     assert time.perf_counter() - t < 120
     plt.close(fig)
+
+
+def test_lepp_plot_command(tmp_path, capsys):
+    from lepp._cli import main
+
+    poly = os.path.join(DATA, "A.poly")
+    out = tmp_path / "a.png"
+    assert main(["plot", poly, "--max-area", "0.0005", "-o", str(out), "--triangulation", "--frontier",
+                 "--repairs", "--tips", "--color", "kernel_ratio"]) == 0
+    img = plt.imread(out)
+    assert img[..., :3].std() > 0.05
+    m, _ = lepp.mesh_domain(poly, max_area=0.0005)
+    assert capsys.readouterr().out.strip() == f"{m.num_polygons} polygons: {out}"
+    lepp.write_mesh(tmp_path / "a.off", m)
+    assert main(["plot", str(tmp_path / "a.off"), "-o", str(tmp_path / "b.svg"), "--color", "none", "-q"]) == 0
+    assert (tmp_path / "b.svg").read_text().lstrip().startswith("<?xml")
+    assert main(["plot", str(tmp_path / "a.off"), "-o", str(tmp_path / "c.png"), "--tips"]) == 2
+    assert not (tmp_path / "c.png").exists()
+    assert "not a polygon file" in capsys.readouterr().err

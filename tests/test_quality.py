@@ -266,3 +266,37 @@ def test_text_report_and_histograms():
     assert [line.split()[0] for line in convex[1:]] == ["0", "1"] and int(convex[2].split()[-1]) == 3  # square, triangle, straight
     with pytest.raises(ValueError):
         q.report(hist=True, bins=0)
+
+
+def test_lepp_quality_command(tmp_path, capsys):
+    import json
+    import os
+
+    import matplotlib.pyplot as plt
+    import triangle as tr
+
+    from lepp._cli import main
+
+    poly = os.path.join(os.path.dirname(tr.__file__), "data", "face.poly")
+    png, js = tmp_path / "q.png", tmp_path / "q.json"
+    assert main(["quality", poly, "--min-angle", "25", "--hist", "--bins", "5", "--plot", str(png),
+                 "--metric", "isoperimetric", "--json", str(js)]) == 0
+    out = capsys.readouterr().out
+    m, _ = lepp.mesh_domain(poly, min_angle=25)
+    q = lepp.polygon_quality(m)
+    assert out.splitlines()[0] == f"{m.num_polygons} polygons"
+    assert "isoperimetric" in out and out.count("\n\n") == len(lepp.METRICS)
+    summary = json.loads(js.read_text())
+    assert summary["polygons"] == m.num_polygons
+    assert np.isclose(summary["kernel_ratio"]["mean"], q.kernel_ratio.mean())
+    assert plt.imread(png)[..., :3].std() > 0.05
+    # a polygon file: metrics from the file's polygons alone
+    lepp.write_mesh(tmp_path / "m.off", m)
+    assert main(["quality", str(tmp_path / "m.off"), "--json", str(js), "-q"]) == 0
+    assert json.loads(js.read_text())["area"] == summary["area"]
+    # bad input: one-line errors, exit status 2, no output file
+    assert main(["quality", str(tmp_path / "m.off"), "--min-angle", "20"]) == 2
+    assert main(["quality", str(tmp_path / "missing.off")]) == 2
+    assert main(["quality", poly, "--bins", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("lepp: error:") == 3 and "apply to .poly input only" in err
