@@ -135,3 +135,7 @@ __all__ += [
     "polygon_cell_data",
     "load_mesh",
 ]
+
+from ._io import mesh_stats, read_off, read_points, write_off, write_stats_json
+
+__all__ += ["write_off", "read_off", "write_stats_json", "mesh_stats", "read_points"]
