@@ -32,9 +32,10 @@ triangle and vertex counts):
 
 `compile` is the first call (trace + compile + one run) minus the
 steady-state median; `steady` is the median wall-clock time of `--repeats`
-calls, each ended by `jax.block_until_ready`; `cpu` the median process CPU
-time of the same calls (all threads: above `steady` when XLA or several
-devices use several cores, a steadier figure when the machine is shared). Inputs are on the device before timing; host
+calls, each ended by `jax.block_until_ready`, `min` their minimum; `cpu`
+the median process CPU time of the same calls (all threads: above `steady`
+when dispatch and compute overlap or several devices use several cores; a
+steadier figure than wall-clock time when the machine is shared). Inputs are on the device before timing; host
 preparation (padding, stacking, building the union) and splitting the
 results into per-item NumPy arrays are timed separately (`host build`,
 `host split`), and `analyze_batch` gives the end-to-end driver time. The
@@ -72,11 +73,11 @@ def _timed2(f):
 
 
 def _measure(f, repeats):
-    """(compile, steady wall median, steady CPU median) in seconds."""
+    """(compile, steady wall median, steady CPU median, steady wall min) in seconds."""
     first, _ = _timed2(f)
     runs = [_timed2(f) for _ in range(repeats)]
     med = statistics.median(w for w, _ in runs)
-    return max(first - med, 0.0), med, statistics.median(c for _, c in runs)
+    return max(first - med, 0.0), med, statistics.median(c for _, c in runs), min(w for w, _ in runs)
 
 
 def _stages(tri_arrays, vertex_counts):
@@ -104,10 +105,11 @@ def bench_case(B: int, n: int, repeats: int, dtype, vertex_counts: bool, seed: i
           f"{ndev} device(s): {jax.devices()[0].platform}", flush=True)
     rows = {}
 
-    def row(name, compile_s, steady_s, cpu_s):
-        rows[name] = (compile_s, steady_s, cpu_s)
-        print(f"  {name:<22s} compile {compile_s * 1e3:8.1f} ms   steady {steady_s * 1e3:8.2f} ms"
-              f" ({steady_s / B * 1e6:7.1f} us/item)   cpu {cpu_s * 1e3:8.2f} ms", flush=True)
+    def row(name, compile_s, steady_s, cpu_s, min_s):
+        rows[name] = (compile_s, steady_s, cpu_s, min_s)
+        print(f"  {name:<24s} compile {compile_s * 1e3:7.0f} ms  steady {steady_s * 1e3:8.2f} ms"
+              f" ({steady_s / B * 1e6:6.0f} us/item)  min {min_s * 1e3:8.2f}  cpu {cpu_s * 1e3:8.2f} ms",
+              flush=True)
 
     # --- host preparation --------------------------------------------------
     t_pad = statistics.median(_timed(lambda: [t.pad(T, V) for t in tris]) for _ in range(3))
@@ -172,11 +174,12 @@ def bench_case(B: int, n: int, repeats: int, dtype, vertex_counts: bool, seed: i
             max(3, repeats // 2)))
 
     loops = ("loop jit stages", "loop jit fused", "loop analyze")
-    print("  speed-up (steady wall clock) over: " + " / ".join(loops))
+    print("  speed-up, steady wall-clock median [cpu], over: " + " / ".join(loops))
     for name in rows:
         if not name.startswith("loop"):
-            s = rows[name][1]
-            print(f"    {name:<22s} " + " / ".join(f"{rows[k][1] / s:5.2f}x" for k in loops))
+            w, c = rows[name][1], rows[name][2]
+            print(f"    {name:<24s} " + " / ".join(f"{rows[k][1] / w:5.2f}x [{rows[k][2] / c:5.2f}x]"
+                                                    for k in loops))
     return rows
 
 
