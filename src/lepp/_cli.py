@@ -52,8 +52,8 @@ import threading
 import time
 from typing import Callable, Iterator
 
-__all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments", "load_input", "check_writable",
-           "stage_outputs"]
+__all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments", "check_input", "load_input",
+           "check_writable", "stage_outputs"]
 
 EXIT_INPUT = 2  # unreadable or invalid input, bad usage
 
@@ -185,12 +185,17 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
                    help="Delaunay triangulator for point input (default triangle)")
 
 
+def check_input(args: argparse.Namespace) -> None:
+    """Raise `CLIError` unless exactly one of `INPUT` and `--random` was given."""
+    if (args.input is None) == (args.random is None):
+        raise CLIError("give either INPUT or --random N (not both)")
+
+
 def load_input(args: argparse.Namespace):
     """The input of `add_input_arguments`: `(Triangulation or (V, 2) points, source dict)`."""
     import numpy as np
 
-    if (args.input is None) == (args.random is None):
-        raise CLIError("give either INPUT or --random N (not both)")
+    check_input(args)
     if args.random is not None:
         pts = np.random.default_rng(args.seed).random((args.random, 2))
         return pts, {"input": None, "random": args.random, "seed": args.seed, "triangulation": args.triangulator}
@@ -269,6 +274,7 @@ def _mesh_arguments(p: argparse.ArgumentParser) -> None:
 
 @command("mesh", help="polygon mesh of terminal-edge regions (OFF)", arguments=_mesh_arguments)
 def mesh_command(args: argparse.Namespace, ui: UI) -> int:
+    check_input(args)
     check_writable(args.output, "-o")
     if args.stats:
         check_writable(args.stats, "--stats")

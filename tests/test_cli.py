@@ -1,0 +1,299 @@
+"""The `lepp` command: `lepp mesh` inputs, outputs, error paths, progress and the subcommand registry.
+
+Most tests call `lepp._cli.main` in this process (no JAX start-up per test);
+a few run the real command in a subprocess.
+"""
+
+import argparse
+import io
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lepp
+from lepp import _cli
+from triangulations import delaunay, random_flips
+
+N = 200  # one size for every mesh: the kernels compile once
+
+
+@pytest.fixture(autouse=True)
+def _no_persistent_cache(monkeypatch):
+    monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
+
+
+@pytest.fixture(scope="module")
+def points():
+    return np.random.default_rng(3).random((N, 2))
+
+
+def run(argv, capsys):
+    rc = _cli.main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def same_polygons(path, m):
+    pts, offsets, vertices = lepp.read_off(path)
+    return (np.array_equal(pts.view(np.int64), np.asarray(m.points, np.float64).view(np.int64))
+            and np.array_equal(offsets, m.offsets) and np.array_equal(vertices, m.vertices))
+
+
+def write_node(path, pts, first=1):
+    path.write_text(f"{len(pts)} 2 0 0\n" + "".join(
+        f"{i + first} {x!r} {y!r}\n" for i, (x, y) in enumerate(pts.tolist())))
+
+
+def write_ele(path, tris, first=1):
+    path.write_text(f"{len(tris)} 3 0\n" + "".join(
+        f"{i + first} {a + first} {b + first} {c + first}\n" for i, (a, b, c) in enumerate(tris.tolist())))
+
+
+# -- inputs and outputs ----------------------------------------------------------
+
+
+def test_random(tmp_path, capsys):
+    rc, out, err = run(["mesh", "--random", N, "--seed", 5, "-o", tmp_path / "r.off",
+                        "--stats", tmp_path / "r.json"], capsys)
+    assert rc == 0 and err == ""
+    pts = np.random.default_rng(5).random((N, 2))
+    m = lepp.mesh(pts)
+    assert same_polygons(tmp_path / "r.off", m)
+    stats = json.loads((tmp_path / "r.json").read_text())
+    for key, value in m.counts().items():
+        assert stats[key] == value
+    assert {"read", "mesh", "write_off", "total"} <= set(stats["seconds"]) and set(m.timings) <= set(stats["seconds"])
+    assert stats["random"] == N and stats["seed"] == 5
+    assert out.count("\n") == 1 and f"{m.num_polygons} polygons" in out
+    assert sorted(os.listdir(tmp_path)) == ["r.json", "r.off"]
+
+
+def test_npy_text_and_node_inputs_agree(tmp_path, capsys, points):
+    np.save(tmp_path / "p.npy", points)
+    (tmp_path / "p.txt").write_text("# x y\n" + "".join("%r %r\n" % (x, y) for x, y in points.tolist()))
+    write_node(tmp_path / "p.node", points)  # no .ele beside it: triangulated
+    outputs = []
+    for name in ("p.npy", "p.txt", "p.node"):
+        rc, out, err = run(["mesh", tmp_path / name, "-o", tmp_path / f"{name}.off", "-q"], capsys)
+        assert rc == 0 and out == "" and err == ""
+        outputs.append((tmp_path / f"{name}.off").read_bytes())
+    assert outputs[0] == outputs[1] == outputs[2]
+    assert same_polygons(tmp_path / "p.npy.off", lepp.mesh(points))
+
+
+def test_node_with_ele_is_the_triangulation(tmp_path, capsys, points):
+    pts, tris = delaunay(points)
+    flipped = random_flips(pts, tris, np.random.default_rng(0), 40)
+    write_node(tmp_path / "t.node", pts)
+    write_ele(tmp_path / "t.ele", flipped)
+    rc, out, err = run(["mesh", tmp_path / "t.node", "-o", tmp_path / "t.off", "--stats", tmp_path / "t.json"],
+                       capsys)
+    assert rc == 0
+    expected = lepp.mesh(lepp.Triangulation.from_arrays(pts, flipped))
+    assert same_polygons(tmp_path / "t.off", expected)
+    assert not same_polygons(tmp_path / "t.off", lepp.mesh(points))  # not re-triangulated
+    assert json.loads((tmp_path / "t.json").read_text())["triangulation"] == "t.ele"
+
+
+@pytest.mark.parametrize("repair", ["middle", "none"])
+def test_repair_and_triangulator(tmp_path, capsys, points, repair):
+    np.save(tmp_path / "p.npy", points)
+    rc, _, _ = run(["mesh", tmp_path / "p.npy", "-o", tmp_path / "m.off", "--stats", tmp_path / "m.json",
+                    "--repair", repair, "--triangulator", "scipy"], capsys)
+    assert rc == 0
+    assert same_polygons(tmp_path / "m.off", lepp.mesh(points, repair=repair, triangulator="scipy"))
+    assert json.loads((tmp_path / "m.json").read_text())["repair"] == repair
+
+
+def test_verbose_phase_log(tmp_path, capsys):
+    rc, out, err = run(["mesh", "--random", N, "-o", tmp_path / "v.off", "-v"], capsys)
+    assert rc == 0
+    assert "lepp: meshing..." in err and "lepp: writing v.off..." in err and " s\n" in err
+    assert "labels_regions" in err
+
+
+# -- errors: one line, exit status 2, no output ----------------------------------------
+
+
+def _error_inputs(tmp_path, points):
+    np.save(tmp_path / "bad_shape.npy", np.zeros((5, 3)))
+    (tmp_path / "malformed.txt").write_text("0 0\n1 1\n0.5 zz\n")
+    (tmp_path / "columns.txt").write_text("0 0\n1 1 1\n0 1\n")
+    (tmp_path / "dups.txt").write_text("0 0\n1 0\n0 1\n1 0\n")
+    (tmp_path / "line.txt").write_text("0 0\n1 1\n2 2\n3 3\n")
+    (tmp_path / "two.txt").write_text("0 0\n1 1\n")
+    (tmp_path / "nan.txt").write_text("0 0\n1 0\nnan 1\n0 1\n")
+    write_node(tmp_path / "range.node", points[:4])
+    write_ele(tmp_path / "range.ele", np.array([[0, 1, 2], [1, 2, 7]]))
+    (tmp_path / "cut.node").write_text("5 2 0 0\n1 0 0\n2 1 0\n")
+    return {
+        "missing npy": ["missing.npy"],
+        "missing text": ["missing.txt"],
+        "malformed number": ["malformed.txt"],
+        "wrong columns": ["columns.txt"],
+        "npy shape": ["bad_shape.npy"],
+        "duplicate points": ["dups.txt"],
+        "collinear": ["line.txt"],
+        "too few points": ["two.txt"],
+        "not finite": ["nan.txt"],
+        "ele out of range": ["range.node"],
+        "truncated node": ["cut.node"],
+        "ele given": ["range.ele"],
+        "INPUT and --random": ["dups.txt", "--random", "10"],
+        "no input": [],
+        "--random 2": ["--random", "2"],
+        "--random x": ["--random", "x"],
+        "bad --repair": ["--random", "10", "--repair", "best"],
+        "bad --triangulator": ["--random", "10", "--triangulator", "qhull"],
+        "no output folder": ["--random", "10", "-o", "nowhere/x.off"],
+        "no stats folder": ["--random", "10", "--stats", "nowhere/x.json"],
+        "output is a folder": ["--random", "10", "-o", "."],
+    }
+
+
+def test_error_paths(tmp_path, capsys, monkeypatch, points):
+    monkeypatch.chdir(tmp_path)
+    cases = _error_inputs(tmp_path, points)
+    (tmp_path / "old.off").write_text("old")
+    before = sorted(os.listdir(tmp_path))
+    for what, args in cases.items():
+        argv = ["mesh", *args]
+        if "-o" not in args:
+            argv += ["-o", "old.off"]
+        if "--stats" not in args:
+            argv += ["--stats", "new.json"]
+        try:
+            rc = _cli.main(argv)
+        except SystemExit as e:  # argparse
+            rc = e.code
+        out, err = capsys.readouterr()
+        assert rc == 2, what
+        assert err.count("\n") == 1 and err.startswith("lepp") and ": error: " in err, (what, err)
+        assert "Traceback" not in err and out == "", what
+        assert sorted(os.listdir(tmp_path)) == before, what  # nothing written, no temporary file left
+        assert (tmp_path / "old.off").read_text() == "old", what
+
+
+def test_failure_after_staging_leaves_nothing(tmp_path, capsys, monkeypatch):
+    def broken(stats):
+        raise OSError(28, "No space left on device", str(tmp_path / "s.json"))
+
+    monkeypatch.setattr(lepp._io, "stats_json", broken)
+    rc, out, err = run(["mesh", "--random", N, "-o", tmp_path / "m.off", "--stats", tmp_path / "s.json"], capsys)
+    assert rc == 2 and err == f"lepp: error: {tmp_path / 's.json'}: No space left on device\n"
+    assert os.listdir(tmp_path) == []
+
+
+# -- progress and the registry -------------------------------------------------------
+
+
+class _Stream(io.StringIO):
+    def __init__(self, tty):
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self):
+        return self.tty
+
+
+def test_progress_only_on_a_terminal():
+    tty = _cli.UI(stream=_Stream(True), delay=0.0)
+    with tty.phase("triangulating"):
+        import time
+
+        time.sleep(0.2)
+    assert tty.stream.getvalue().startswith("lepp: triangulating... 0.")
+    assert tty.stream.getvalue().endswith(" s\n") and tty.times["triangulating"] >= 0.2
+    fast = _cli.UI(stream=_Stream(True), delay=5.0)
+    with fast.phase("reading"):
+        pass
+    assert fast.stream.getvalue() == ""  # done before the delay: nothing shown
+    pipe = _cli.UI(stream=_Stream(False), delay=0.0)
+    with pipe.phase("meshing"):
+        time.sleep(0.05)
+    assert pipe.stream.getvalue() == ""
+    verbose = _cli.UI(verbose=True, stream=_Stream(False))
+    with verbose.phase("writing"):
+        pass
+    verbose.log("detail")
+    assert verbose.stream.getvalue().startswith("lepp: writing... 0.") and "lepp: detail\n" in verbose.stream.getvalue()
+    quiet = _cli.UI(verbose=True, quiet=True, stream=_Stream(True), delay=0.0)
+    with quiet.phase("x"):
+        time.sleep(0.05)
+    quiet.log("y")
+    assert quiet.stream.getvalue() == ""
+
+
+def test_registry(capsys):
+    seen = {}
+
+    def arguments(p: argparse.ArgumentParser):
+        p.add_argument("--fail", choices=("no", "cli", "os"), default="no")
+
+    @_cli.command("selftest-dummy", help="dummy", arguments=arguments)
+    def dummy(args, ui):
+        seen["args"] = args
+        if args.fail == "cli":
+            raise _cli.CLIError("it went\nwrong")
+        if args.fail == "os":
+            raise FileNotFoundError(2, "No such file or directory", "x.dat")
+
+    try:
+        with pytest.raises(RuntimeError, match="twice"):
+            _cli.command("selftest-dummy", help="again")(dummy)
+        assert _cli.main(["selftest-dummy"]) == 0 and seen["args"].fail == "no"
+        assert _cli.main(["selftest-dummy", "--fail", "cli"]) == 2
+        assert _cli.main(["selftest-dummy", "--fail", "os"]) == 2
+        err = capsys.readouterr().err
+        assert err == "lepp: error: it went wrong\nlepp: error: x.dat: No such file or directory\n"
+    finally:
+        del _cli.COMMANDS["selftest-dummy"]
+
+
+# -- the real command (few: each start imports JAX) -------------------------------------------
+
+
+def _lepp_command():
+    script = Path(sys.executable).with_name("lepp")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "lepp"]
+
+
+def test_subprocess_persistent_cache(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "LEPP_NO_COMPILE_CACHE"}
+    env["LEPP_CACHE_DIR"] = str(tmp_path / "cache")
+    for i in range(2):
+        r = subprocess.run([sys.executable, "-m", "lepp", "mesh", "--random", "64", "-o", tmp_path / f"{i}.off",
+                            "--stats", tmp_path / f"{i}.json"], env=env, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert r.stderr == ""  # XLA's cpu_aot_loader lines (loading cached executables) are filtered
+        assert len(os.listdir(tmp_path / "cache")) > 0
+    assert (tmp_path / "0.off").read_bytes() == (tmp_path / "1.off").read_bytes()
+    pts = np.random.default_rng(0).random((64, 2))
+    assert np.array_equal(lepp.read_off(tmp_path / "1.off")[0], pts)
+
+
+def test_subprocess_error(tmp_path):
+    r = subprocess.run(_lepp_command() + ["mesh", str(tmp_path / "missing.npy"), "-o", str(tmp_path / "x.off")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stderr == f"lepp: error: cannot read {tmp_path / 'missing.npy'}: No such file or directory\n"
+    assert r.stdout == "" and os.listdir(tmp_path) == []
+
+
+def test_demo(tmp_path, capsys):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("demo", Path(__file__).parents[1] / "examples" / "demo.py")
+    demo = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(demo)
+    m = demo.main(n=N, seed=5, out=str(tmp_path / "out"))
+    out = capsys.readouterr().out
+    assert same_polygons(tmp_path / "out" / "mesh.off", m)
+    stats = json.loads((tmp_path / "out" / "stats.json").read_text())
+    assert stats["polygons"] == m.num_polygons and f"polygons               {m.num_polygons}" in out
+    assert stats["seconds"]["write_off"] >= 0 and stats["seed"] == 5
