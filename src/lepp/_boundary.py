@@ -16,14 +16,16 @@ pointer jumping (Wyllie's list ranking), then scattered into CSR order.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ._fans import fan_starts, next_half_edge
 from ._pointer_jumping import max_rounds
 
-__all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "MULTIPLE_CYCLES"]
+__all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "walk_polygons", "MULTIPLE_CYCLES"]
 
 #: Error code: some group's frontier half-edges form more than one cycle.
 MULTIPLE_CYCLES = 2
@@ -75,11 +77,63 @@ def polygon_walk(triangles: jax.Array, twins: jax.Array, frontier: jax.Array, gr
       padding half-edge).
     - `group`: `(T,)` int32 group id in `[0, T)`, or `T` for padding triangles.
 
-    **Returns:** `PolygonWalk`. Jittable.
+    **Returns:** `PolygonWalk`. Jittable. (`lepp.mesh` uses `walk_polygons`,
+    a host driver of the same kernels that first compacts the frontier.)
     """
     succ, err = walk_successors(twins, frontier)
     walk = rank_walks(triangles, succ, frontier, group)
     return dataclasses.replace(walk, error=jnp.maximum(walk.error, err))
+
+
+def _rank(succ, idx, real, group, rounds):
+    """Wyllie's list ranking of the walk cycles restricted to the elements `idx`.
+
+    `idx` `(C,)` int32 half-edges (`real` marks the used ones; they must
+    include every frontier half-edge of the groups they touch), `succ` the
+    full `(3T,)` successors. Returns `(ptr, dist, stop, g, length)`: after
+    `rounds` doubling rounds, `dist[c]` counts the steps from element `c` to
+    `ptr[c]`; `stop[ptr] ` tells whether the leader was reached.
+    """
+    T = group.shape[0]
+    nh = succ.shape[0]
+    C = idx.shape[0]
+    c = jnp.arange(C, dtype=jnp.int32)
+    pos = jnp.full(nh, C, jnp.int32).at[jnp.where(real, idx, nh)].set(c, mode="drop")
+    s = jnp.where(real, pos[succ[jnp.where(real, idx, 0)]], c)
+    g = jnp.where(real, group[jnp.where(real, idx, 0) // 3], T)
+    length = jax.ops.segment_sum(real.astype(jnp.int32), g, num_segments=T)
+    leader = jax.ops.segment_min(jnp.where(real, c, C), g, num_segments=T)
+    stop = ~real | (leader[jnp.where(real, g, 0)] == c)
+    ptr = jnp.where(stop, c, s)
+    dist = jnp.where(stop, 0, 1).astype(jnp.int32)
+
+    def body(state):
+        r, p, d = state
+        return r + 1, p[p], d + d[p]
+
+    _, ptr, dist = jax.lax.while_loop(lambda st: st[0] < rounds, body, (jnp.int32(0), ptr, dist))
+    return ptr, dist, stop, g, length
+
+
+def _rounds_needed(length, cap):
+    """ceil(log2(longest walk)) doubling rounds reach every leader (traced int32)."""
+    longest = jnp.max(length)
+    return jnp.minimum(32 - jax.lax.clz(jnp.maximum(longest - 1, 1)), cap)
+
+
+def _emit(triangles, idx, real, g, dist, stop, length) -> PolygonWalk:
+    """Scatter ranked walk elements into CSR order (see `PolygonWalk`)."""
+    T = triangles.shape[0]
+    nh = 3 * T
+    offsets = jnp.concatenate([jnp.zeros(1, jnp.int32), jnp.cumsum(length, dtype=jnp.int32)])
+    gg = jnp.where(real, g, 0)
+    pos = jnp.where(stop, 0, length[gg] - dist)
+    slot = jnp.where(real, offsets[gg] + pos, nh)
+    origin = triangles.reshape(-1)
+    he = jnp.where(real, idx, 0)
+    vertices = jnp.zeros(nh, jnp.int32).at[slot].set(origin[he], mode="drop")
+    half_edges = jnp.full(nh, nh, jnp.int32).at[slot].set(he, mode="drop")
+    return PolygonWalk(offsets, vertices, half_edges, offsets[-1], jnp.int32(0))
 
 
 @jax.jit
@@ -88,33 +142,71 @@ def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group
     T = triangles.shape[0]
     nh = 3 * T
     h = jnp.arange(nh, dtype=jnp.int32)
-    grp = jnp.repeat(group, 3, total_repeat_length=nh)
-    fr = frontier & (grp < T)
-    err = jnp.int32(0)
-    length = jax.ops.segment_sum(fr.astype(jnp.int32), grp, num_segments=T)
-    leader = jax.ops.segment_min(jnp.where(fr, h, nh), grp, num_segments=T)
-    is_leader = fr & (leader[jnp.where(fr, grp, 0)] == h)
-    stop = is_leader | ~fr
-    ptr = jnp.where(stop, h, succ)
-    dist = jnp.where(stop, 0, 1).astype(jnp.int32)
-    # ceil(log2(longest walk)) doubling rounds reach every leader
-    longest = jnp.max(length)
-    cap = jnp.minimum(32 - jax.lax.clz(jnp.maximum(longest - 1, 1)), max_rounds(nh))
+    real = frontier & (jnp.repeat(group, 3, total_repeat_length=nh) < T)
+    length = jax.ops.segment_sum(real.astype(jnp.int32), jnp.repeat(group, 3, total_repeat_length=nh),
+                                 num_segments=T)
+    ptr, dist, stop, g, length = _rank(succ, h, real, group, _rounds_needed(length, max_rounds(nh)))
+    walk = _emit(triangles, h, real, g, dist, stop, length)
+    err = jnp.where(jnp.all(stop[ptr]), 0, MULTIPLE_CYCLES).astype(jnp.int32)
+    return dataclasses.replace(walk, error=err)
 
-    def cond(s):
-        r, p, d = s
-        return r < cap
 
-    def body(s):
-        r, p, d = s
-        return r + 1, p[p], d + d[p]
+#: Doubling rounds run on the whole compacted frontier; walks longer than
+#: 2**FIRST_ROUNDS + 1 finish on the host, over their few unfinished elements.
+FIRST_ROUNDS = 5
 
-    _, ptr, dist = jax.lax.while_loop(cond, body, (jnp.int32(0), ptr, dist))
-    err = jnp.maximum(err, jnp.where(jnp.all(stop[ptr]), 0, MULTIPLE_CYCLES)).astype(jnp.int32)
-    offsets = jnp.concatenate([jnp.zeros(1, jnp.int32), jnp.cumsum(length, dtype=jnp.int32)])
-    pos = jnp.where(is_leader, 0, length[jnp.where(fr, grp, 0)] - dist)
-    slot = jnp.where(fr, offsets[jnp.where(fr, grp, 0)] + pos, nh)
-    origin = triangles.reshape(-1)
-    vertices = jnp.zeros(nh, jnp.int32).at[slot].set(origin, mode="drop")
-    half_edges = jnp.full(nh, nh, jnp.int32).at[slot].set(h, mode="drop")
-    return PolygonWalk(offsets, vertices, half_edges, offsets[-1], err)
+
+@functools.partial(jax.jit, static_argnames="rounds")
+def _rank_compacted(succ, idx, count, group, rounds):
+    real = jnp.arange(idx.shape[0]) < count
+    return _rank(succ, idx, real, group, rounds)
+
+
+_emit_jit = jax.jit(_emit)
+
+
+def _capacity(n: int) -> int:
+    """Bucket for a compacted length: 2^k x {1, 1.25, 1.5, 1.75}, at least 1024."""
+    if n <= 1024:
+        return 1024
+    base = 1 << (n.bit_length() - 1)
+    return next(int(base * f) for f in (1, 1.25, 1.5, 1.75, 2) if base * f >= n)
+
+
+def walk_polygons(triangles: jax.Array, succ: jax.Array, frontier: np.ndarray, group: np.ndarray):
+    """Host driver: CSR polygons from walk successors, ranking only frontier half-edges.
+
+    The frontier half-edges (a bit under half of all) are compacted on the
+    host into a bucketed capacity; `FIRST_ROUNDS` doubling rounds on the
+    device finish every walk of up to 33 edges, and the few elements of longer
+    walks finish on the host with the same doubling, restricted to them.
+
+    **Arguments:** `triangles` `(T, 3)` int32 and `succ` `(3T,)` int32 on the
+    device; NumPy `frontier` `(3T,)` bool (no padding) and `group` `(T,)` int32.
+
+    **Returns:** `(walk, ok)`: a `PolygonWalk` (device arrays) and False if
+    some group has more than one cycle. Not jittable.
+    """
+    idx = np.flatnonzero(frontier).astype(np.int32)
+    F = idx.size
+    cap = _capacity(F)
+    idx_p = np.concatenate([idx, np.zeros(cap - F, np.int32)])
+    ptr, dist, stop, g, length = _rank_compacted(succ, jnp.asarray(idx_p), F, jnp.asarray(group),
+                                                 FIRST_ROUNDS)
+    ptr_h, stop_h = np.array(ptr), np.asarray(stop)
+    pending = np.flatnonzero(~stop_h[ptr_h])
+    ok = True
+    if pending.size:
+        dist_h = np.asarray(dist).copy()
+        for _ in range(max_rounds(cap)):
+            x = ptr_h[pending]
+            nxt, add = ptr_h[x], dist_h[x]
+            ptr_h[pending] = nxt
+            dist_h[pending] += add
+            pending = pending[~stop_h[nxt]]
+            if not pending.size:
+                break
+        ok = not pending.size
+        dist = jnp.asarray(dist_h)
+    real = jnp.arange(cap) < F
+    return _emit_jit(triangles, jnp.asarray(idx_p), real, g, dist, stop, length), ok

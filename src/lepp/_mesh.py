@@ -12,7 +12,7 @@ from typing import Iterator
 import jax.numpy as jnp
 import numpy as np
 
-from ._boundary import rank_walks, walk_successors
+from ._boundary import walk_polygons, walk_successors
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
 from ._repair import Criterion, find_barriers, find_pinches, repair_barriers, separate, tree_roots
@@ -220,8 +220,9 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         changed.append(region_np[np.array([t for x, y, _ in pairs for t in (x, y)])])
         poly = _polygon_ids(root_np, parent_np, region_np, np.concatenate(changed), valid_np)
         times["repair"] += time.perf_counter() - t1
-    walk = rank_walks(tris, succ, final_j, jnp.asarray(poly))
-    _check(walk.error, "boundary walk")
+    walk, ok = walk_polygons(tris, succ, final, poly)
+    if not ok:
+        raise MeshError("boundary walk: a polygon has more than one boundary cycle (corrupt triangulation?)")
     P = int(poly[valid_np].max() + 1) if valid_np.any() else 0
     offsets = np.asarray(walk.offsets)[: P + 1].astype(np.int64)
     size = int(walk.size)
