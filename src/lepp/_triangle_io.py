@@ -34,7 +34,7 @@ def parse_numbers(raw: bytes, path: str, integer: bool = False) -> np.ndarray:
     """Parse the whitespace-separated numbers of `raw` (bytes; `#` comments allowed)."""
     if b"#" in raw:
         raw = _COMMENT.sub(b"", raw)
-    if not raw.strip():
+    if not raw or raw.isspace():  # (isspace stops at the first other byte; strip would copy)
         return np.zeros(0, np.int64 if integer else np.float64)
     for dtype in (np.int64, np.float64) if integer else (np.float64,):
         try:
