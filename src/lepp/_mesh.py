@@ -197,9 +197,10 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
     t0 = time.perf_counter()
     origin = tris_np.reshape(-1)
+    among = None  # after the first pass, look again only where cuts were made
     while True:
         # barrier edges without tips first; pinches can be found once none is left
-        bar = find_barriers(twins_np, final, poly) if repair != "none" else np.zeros(0, np.int64)
+        bar = find_barriers(twins_np, final, poly, among) if repair != "none" else np.zeros(0, np.int64)
         if bar.size:
             ends = [{int(origin[g]), int(origin[g - g % 3 + (g + 1) % 3])} for g in bar]
             pairs = [(int(g // 3), int(twins_np[g] // 3), e) for g, e in zip(bar, ends)]
@@ -209,7 +210,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
             _check(err, "fan starts")
             if repair == "none":
                 break
-            pinches = find_pinches(tris_np, twins_np, final, poly, np.asarray(succ), tri.num_points)
+            pinches = find_pinches(tris_np, twins_np, final, poly, np.asarray(succ), tri.num_points, among)
             pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
             if not pairs:
                 break
@@ -217,8 +218,12 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         cuts = separate(pairs, tris_np, twins_np, parent_np, area, poly)
         mark(cuts)
         rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
-        changed.append(region_np[np.array([t for x, y, _ in pairs for t in (x, y)])])
+        touched = region_np[np.array([t for x, y, _ in pairs for t in (x, y)])]
+        changed.append(touched)
         poly = _polygon_ids(root_np, parent_np, region_np, np.concatenate(changed), valid_np)
+        hit = np.zeros(region_np.max(initial=0) + 2, dtype=bool)
+        hit[touched] = True
+        among = np.repeat(hit[np.minimum(region_np, hit.size - 1)], 3)
         times["repair"] += time.perf_counter() - t1
     walk, ok = walk_polygons(tris, succ, final, poly)
     if not ok:

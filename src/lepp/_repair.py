@@ -279,7 +279,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, tri_area,
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
 
-def find_pinches(triangles, twins, frontier, group, succ, num_points: int) -> list[tuple[int, int]]:
+def find_pinches(triangles, twins, frontier, group, succ, num_points: int, among=None) -> list[tuple[int, int]]:
     """Pairs of fans of one polygon that meet at a vertex (pinches), after barrier repair.
 
     The fans around a vertex form a cycle of frontier out-half-edges (their
@@ -291,7 +291,8 @@ def find_pinches(triangles, twins, frontier, group, succ, num_points: int) -> li
 
     **Arguments:** NumPy `triangles` `(T, 3)`, `twins` `(3T,)`, `frontier`
     `(3T,)` bool (no padding), `group` `(T,)` polygon ids, `succ` `(3T,)` walk
-    successors (`walk_successors`), `num_points`.
+    successors (`walk_successors`), `num_points`; `among`: optional `(3T,)`
+    bool mask restricting the search to the vertices of these half-edges.
 
     **Returns:** list of `(h_first, h_again)` frontier half-edges leaving the
     same vertex in the same polygon, `h_first < h_again`.
@@ -310,7 +311,12 @@ def find_pinches(triangles, twins, frontier, group, succ, num_points: int) -> li
         return succ[np.where(tw < nh, tw, b_in[origin[g]])]
 
     v = origin[fr]
-    start = fr[fans[v] >= np.where(on_boundary[v], 3, 4)]
+    keep = fans[v] >= np.where(on_boundary[v], 3, 4)
+    if among is not None:
+        near = np.zeros(num_points, dtype=bool)
+        near[origin[among]] = True
+        keep &= near[v]
+    start = fr[keep]
     cur = clockwise(start)
     pairs = []
     for _ in range(int(fans.max(initial=0))):
@@ -324,20 +330,22 @@ def find_pinches(triangles, twins, frontier, group, succ, num_points: int) -> li
     return pairs
 
 
-def find_barriers(twins, frontier, group) -> np.ndarray:
+def find_barriers(twins, frontier, group, among=None) -> np.ndarray:
     """Frontier half-edges with the same polygon on both sides (barrier edges), one per edge.
 
     After tips are repaired some remain: a region can wrap around other
     regions and close on itself along a barrier edge whose two ends both lie
-    on its outer walk (no tip). `(B,)` int64.
+    on its outer walk (no tip). `among`: optional `(3T,)` bool mask to search
+    within. `(B,)` int64.
     """
     nh = twins.shape[0]
-    fr = np.flatnonzero(frontier)
+    fr = np.flatnonzero(frontier if among is None else frontier & among)
     tw = twins[fr]
     inner = tw < nh
     fr, tw = fr[inner], tw[inner]
-    same = (group[fr // 3] == group[tw // 3]) & (fr < tw)
-    return fr[same]
+    same = (group[fr // 3] == group[tw // 3]) & ((fr < tw) | (among is not None))
+    fr, tw = fr[same], tw[same]
+    return np.unique(np.minimum(fr, tw)) if among is not None else fr
 
 
 def separate(pairs, triangles, twins, parent, tri_area, group) -> np.ndarray:
