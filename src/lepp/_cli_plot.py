@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ._cli import UI, CLIError, _check_writable, command, stage_outputs
+from ._cli import UI, CLIError, check_writable, command, stage_outputs
 from ._cli_domain import add_mesh_input_arguments, load_mesh_input
 from ._cli_quality import figure_png
 from ._quality import METRICS
@@ -38,7 +38,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 @command("plot", help="draw a polygon mesh (optionally its triangulation, frontier edges, repairs, tips)",
          arguments=_arguments)
 def plot(args: argparse.Namespace, ui: UI) -> int:
-    _check_writable(args.output, "-o")
+    check_writable(args.output, "-o")
     layers = args.triangulation or args.frontier or args.repairs or args.tips
     from ._plot import plot_mesh
 

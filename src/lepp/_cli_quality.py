@@ -16,7 +16,7 @@ import io
 import json
 import os
 
-from ._cli import UI, CLIError, _check_writable, command, stage_outputs
+from ._cli import UI, CLIError, check_writable, command, stage_outputs
 from ._cli_domain import add_mesh_input_arguments, load_mesh_input
 from ._quality import METRICS
 
@@ -62,7 +62,7 @@ def quality(args: argparse.Namespace, ui: UI) -> int:
         raise CLIError(f"--bins must be positive, got {args.bins}")
     for option in ("json", "plot"):
         if getattr(args, option):
-            _check_writable(getattr(args, option), f"--{option}")
+            check_writable(getattr(args, option), f"--{option}")
     from ._plot import plot_mesh
     from ._quality import polygon_quality
 
