@@ -348,3 +348,28 @@ def test_mesh_domain_returns_mesh_and_domain():
     assert np.isclose(m.areas().sum(), d.area(), rtol=1e-12)
     m2, d2 = lepp.mesh_domain(d)
     assert d2 is d and np.array_equal(m2.vertices, m.vertices)
+
+
+def test_lepp_mesh_command_on_poly_files(tmp_path, capsys):
+    import meshio
+
+    from lepp._cli import main
+
+    poly = os.path.join(DATA, "la.poly")
+    assert main(["mesh", poly, "-o", str(tmp_path / "la.off"), "-q"]) == 0
+    p = lepp.read_polygons(tmp_path / "la.off")
+    d, m = sample("la", "cdt")
+    assert p.num_polygons == m.num_polygons
+    np.testing.assert_allclose(p.areas().sum(), d.area(), rtol=1e-12)
+    assert main(["mesh", poly, "-o", str(tmp_path / "la.vtu"), "--min-angle", "30", "-q"]) == 0
+    r = meshio.read(tmp_path / "la.vtu")
+    d30, m30 = sample("la", "quality")
+    assert sum(len(c.data) for c in r.cells) == m30.num_polygons
+    np.testing.assert_array_equal(np.unique(np.concatenate(r.cell_data["attribute"])), np.unique(d30.attributes))
+    # box.poly needs --convex-hull; options without a .poly input are an error
+    assert main(["mesh", os.path.join(DATA, "box.poly"), "-o", str(tmp_path / "box.off")]) == 2
+    assert main(["mesh", os.path.join(DATA, "box.poly"), "-o", str(tmp_path / "box.off"), "--convex-hull", "-q"]) == 0
+    np.savetxt(tmp_path / "p.txt", np.random.default_rng(0).random((20, 2)))
+    assert main(["mesh", str(tmp_path / "p.txt"), "-o", str(tmp_path / "p.off"), "--max-area", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "--convex-hull" in err and "apply to .poly input only" in err

@@ -1,4 +1,4 @@
-"""Shared pieces of the `lepp quality` and `lepp plot` subcommands (and of `.poly` input to `lepp mesh`).
+"""Shared pieces of `lepp quality` and `lepp plot`, and the `.poly` input and meshio outputs of `lepp mesh`.
 
 - `add_mesh_input_arguments`: `MESH` (a polygon file, or an input lepp meshes:
   `.poly`, points, Triangle files), `--repair` and the domain options
@@ -7,6 +7,8 @@
 - `load_mesh_input`: the mesh and its `Domain` (or None), via `lepp.load_mesh`.
 - `mesh_file_bytes`: a mesh file written by `lepp.write_mesh` (any meshio
   format, by extension) as bytes, for `stage_outputs`.
+- `wants_domain`, `load_domain`: the hooks `lepp mesh` (`lepp._cli`) calls
+  for `.poly` input; `add_domain_arguments` adds its options.
 """
 
 from __future__ import annotations
@@ -71,3 +73,30 @@ def mesh_file_bytes(path: str, mesh, **write_options) -> bytes:
         write_mesh(tmp, mesh, **write_options)
         with open(tmp, "rb") as f:
             return f.read()
+
+
+def wants_domain(args: argparse.Namespace) -> bool:
+    """Whether `lepp mesh` must go through `load_domain`: a `.poly` INPUT or a domain option given."""
+    if not hasattr(args, "min_angle"):
+        return False
+    path = getattr(args, "input", None) or ""
+    return path.lower().endswith(".poly") or bool(domain_options(args))
+
+
+def load_domain(args: argparse.Namespace):
+    """`lepp mesh` input from a `.poly` file: `(Triangulation, source dict)`; the `Domain` is kept in `args.domain`.
+
+    The triangulation has the PSLG's segments (and attribute interfaces)
+    constrained, so no polygon crosses them.
+    """
+    from ._pslg import triangulate_pslg
+
+    path = args.input
+    if not (path or "").lower().endswith(".poly"):
+        raise CLIError(f"{path or '--random'}: --min-angle, --max-area, --conforming, --convex-hull and "
+                       "--switches apply to .poly input only")
+    if not os.path.exists(path):
+        raise CLIError(f"cannot read {path}: No such file or directory")
+    d = triangulate_pslg(path, **domain_options(args))
+    args.domain = d
+    return d.triangulation, {"input": path, "triangulation": f"Triangle -{d.switches}"}

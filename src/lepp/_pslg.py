@@ -372,7 +372,7 @@ def triangulate_pslg(
     out = tr.triangulate(p.as_triangle_input(), sw)
     tris = out.get("triangles")
     if tris is None or len(tris) == 0:
-        hint = "" if convex_hull else " (is the outer boundary segmented? try convex_hull=True)"
+        hint = "" if convex_hull else " (is the outer boundary segmented? try convex_hull=True, lepp --convex-hull)"
         raise ValueError(f"Triangle produced no triangles with switches {sw!r}{hint}")
     tri = Triangulation.from_arrays(out["vertices"], tris, out["neighbors"])
     segs = np.asarray(out.get("segments", np.zeros((0, 2))), dtype=np.int32).reshape(-1, 2)
