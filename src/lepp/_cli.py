@@ -202,7 +202,11 @@ def load_input(args: argparse.Namespace):
     path = args.input
     from ._io import read_points
 
-    if path.lower().endswith((".ele", ".neigh", ".poly")):
+    from ._cli_domain import load_domain, wants_domain
+
+    if wants_domain(args):  # a .poly domain (lepp._cli_domain)
+        return load_domain(args)
+    if path.lower().endswith((".ele", ".neigh")):
         raise CLIError(f"{path}: give the .node file (its .ele is read from beside it)")
     if path.lower().endswith(".node"):
         ele = path[: -len(".node")] + ".ele"
@@ -265,11 +269,15 @@ def stage_outputs() -> Iterator[Callable]:
 
 
 def _mesh_arguments(p: argparse.ArgumentParser) -> None:
+    from ._cli_domain import add_domain_arguments
+
     add_input_arguments(p)
-    p.add_argument("-o", "--output", required=True, metavar="OUT.off", help="polygon mesh (OFF)")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.off",
+                   help="polygon mesh: .off, or .vtu/.vtk/... (meshio, with per-polygon cell data)")
     p.add_argument("--stats", metavar="STATS.json", help="also write counts and per-phase times (JSON)")
     p.add_argument("--repair", choices=("max-area", "middle", "none"), default="max-area",
                    help="barrier-edge repair criterion (default max-area, the paper's)")
+    add_domain_arguments(p)
 
 
 @command("mesh", help="polygon mesh of terminal-edge regions (OFF)", arguments=_mesh_arguments)
@@ -293,7 +301,12 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
     seconds["mesh"] = ui.times["meshing"]
     with stage_outputs() as stage:
         with ui.phase("writing " + os.path.basename(args.output)):
-            stage(args.output, off_file_chunks(m))
+            if args.output.lower().endswith(".off"):
+                stage(args.output, off_file_chunks(m))
+            else:
+                from ._cli_domain import mesh_file_bytes
+
+                stage(args.output, mesh_file_bytes(args.output, m, domain=getattr(args, "domain", None)))
         seconds["write_off"] = ui.times["writing " + os.path.basename(args.output)]
         seconds["total"] = time.perf_counter() - ui.t_start + seconds["startup"]
         counts = m.counts()
