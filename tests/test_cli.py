@@ -148,6 +148,7 @@ def _error_inputs(tmp_path, points):
         "no input": [],
         "--random 2": ["--random", "2"],
         "--random x": ["--random", "x"],
+        "--random 1e400": ["--random", "1e400"],
         "bad --repair": ["--random", "10", "--repair", "best"],
         "bad --triangulator": ["--random", "10", "--triangulator", "qhull"],
         "no output folder": ["--random", "10", "-o", "nowhere/x.off"],

@@ -166,7 +166,7 @@ class UI:
 def _positive_int(text: str) -> int:
     try:
         n = int(float(text)) if "e" in text.lower() else int(text)
-    except ValueError:
+    except (ValueError, OverflowError):
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if n < 3:
         raise argparse.ArgumentTypeError(f"need at least 3 points, got {n}")
@@ -288,17 +288,23 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
         check_writable(args.stats, "--stats")
     from ._io import mesh_stats, off_file_chunks, stats_json
     from ._mesh import mesh
+    from ._triangulation import Triangulation
 
     with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
         data, source = load_input(args)
+    if not isinstance(data, Triangulation):
+        with ui.phase("triangulating"):
+            data = Triangulation.from_points(data, method=args.triangulator)
     with ui.phase("meshing"):
-        m = mesh(data, repair=args.repair, triangulator=args.triangulator)
+        m = mesh(data, repair=args.repair)
     for k, v in m.timings.items():
-        ui.log(f"  {k:<15} {v:.3f} s")
+        if k != "triangulate":
+            ui.log(f"  {k:<15} {v:.3f} s")
     seconds = {"startup": ui.times.get("startup", 0.0)}
     seconds["read"] = sum(v for k, v in ui.times.items() if k.startswith(("reading", "generating")))
     seconds.update(m.timings)
-    seconds["mesh"] = ui.times["meshing"]
+    seconds["triangulate"] = ui.times.get("triangulating", 0.0)
+    seconds["mesh"] = ui.times["meshing"]  # labels_regions + repair + boundary
     with stage_outputs() as stage:
         with ui.phase("writing " + os.path.basename(args.output)):
             if args.output.lower().endswith(".off"):
@@ -425,7 +431,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run `lepp` with `argv` (default `sys.argv[1:]`); returns the exit status."""
+    """Run `lepp` with `argv`; returns the exit status.
+
+    Without `argv` (the program itself: the `lepp` script, `python -m lepp`)
+    it reads `sys.argv[1:]` and, once done, ends the process with `os._exit`
+    after flushing stdout and stderr: interpreter teardown (freeing the
+    arrays, JAX's backend, modules) takes 0.3-0.6 s after a 1e6-point mesh and
+    does nothing useful (outputs are closed and renamed by then).
+    """
+    rc = _run(argv)
+    if argv is None:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+        os._exit(rc)
+    return rc
+
+
+def _run(argv: list[str] | None) -> int:
     startup = _seconds_since_process_start()
     t_start = time.perf_counter()
     parser = build_parser()
