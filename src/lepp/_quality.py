@@ -56,10 +56,11 @@ KERNEL_TOLERANCE = 1e-12  # relative to the polygon's size: a point this close t
 class PolygonQuality:
     """Per-polygon quality metrics (NumPy arrays, all of shape `(P,)`).
 
-    Floats are float64 (`area`, `perimeter`, `min_angle`, `max_angle`,
-    `edge_ratio`, `isoperimetric` follow JAX's precision: float32 unless
-    `jax_enable_x64` is on; `kernel_ratio` is always float64), counts int32,
-    `convex` and `star_shaped` bool. See the module docstring for the meaning
+    `area`, `perimeter`, `min_angle`, `max_angle`, `edge_ratio` and
+    `isoperimetric` have JAX's float dtype (float32 unless `jax_enable_x64`
+    is on; coordinates are taken relative to a vertex of each polygon, so
+    float32 keeps about 7 digits even far from the origin); `kernel_ratio` is
+    float64; counts are int32, `convex` and `star_shaped` bool. See the module docstring for the meaning
     of each metric.
     """
 
