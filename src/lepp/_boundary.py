@@ -24,6 +24,7 @@ import numpy as np
 
 from ._fans import fan_starts, next_half_edge
 from ._pointer_jumping import max_rounds
+from ._triangulation import fine_bucket_size
 
 __all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "walk_polygons", "MULTIPLE_CYCLES"]
 
@@ -165,14 +166,6 @@ def _rank_compacted(succ, idx, count, group, rounds):
 _emit_jit = jax.jit(_emit)
 
 
-def _capacity(n: int) -> int:
-    """Bucket for a compacted length: 2^k x {1, 1.25, 1.5, 1.75}, at least 1024."""
-    if n <= 1024:
-        return 1024
-    base = 1 << (n.bit_length() - 1)
-    return next(int(base * f) for f in (1, 1.25, 1.5, 1.75, 2) if base * f >= n)
-
-
 def walk_polygons(triangles: jax.Array, succ: jax.Array, frontier: np.ndarray, group: np.ndarray):
     """Host driver: CSR polygons from walk successors, ranking only frontier half-edges.
 
@@ -189,7 +182,7 @@ def walk_polygons(triangles: jax.Array, succ: jax.Array, frontier: np.ndarray, g
     """
     idx = np.flatnonzero(frontier).astype(np.int32)
     F = idx.size
-    cap = _capacity(F)
+    cap = fine_bucket_size(F)
     idx_p = np.concatenate([idx, np.zeros(cap - F, np.int32)])
     ptr, dist, stop, g, length = _rank_compacted(succ, jnp.asarray(idx_p), F, jnp.asarray(group),
                                                  FIRST_ROUNDS)

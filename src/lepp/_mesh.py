@@ -16,7 +16,7 @@ from ._boundary import walk_polygons, walk_successors
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
 from ._repair import Criterion, find_barriers, find_pinches, repair_barriers, separate, tree_roots
-from ._triangulation import Triangulation, _signed_double_areas
+from ._triangulation import Triangulation, _signed_double_areas, fine_bucket_size
 
 __all__ = ["PolygonMesh", "mesh", "MeshError"]
 
@@ -137,7 +137,7 @@ def _polygon_ids(region_root, parent, region, regions_changed, valid) -> np.ndar
     return _compact_roots(root, valid)
 
 
-def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle") -> PolygonMesh:
+def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle", pad: bool = True) -> PolygonMesh:
     """Polygon mesh of terminal-edge regions, repaired into simple polygons.
 
     **Arguments:**
@@ -146,6 +146,10 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     - `repair`: `"max-area"` (the paper's criterion, default), `"middle"`
       (the Polylla C++ criterion) or `"none"` (keep non-simple regions).
     - `triangulator`: `"triangle"` or `"scipy"`, for point input.
+    - `pad`: run the kernels on arrays padded to `fine_bucket_size` (at most
+      25 % larger), so that inputs of similar sizes share compiled kernels
+      (each new shape costs seconds of compilation). The result is trimmed
+      back: it does not depend on `pad`.
 
     **Returns:** a `PolygonMesh`. Not jittable (it runs jitted stages and a
     host repair step).
@@ -156,6 +160,11 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     t0 = time.perf_counter()
     tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
     times["triangulate"] = time.perf_counter() - t0
+    user_tri, T_user = tri, tri.num_triangles
+    if pad:
+        T_pad, V_pad = fine_bucket_size(tri.num_triangles), fine_bucket_size(tri.num_points)
+        if (T_pad, V_pad) != (tri.num_triangles, tri.num_points):
+            tri = tri.pad(T_pad, V_pad)
 
     t0 = time.perf_counter()
     pts = jnp.asarray(tri.points)
@@ -237,18 +246,18 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
     tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)
     return PolygonMesh(
-        points=np.asarray(tri.points),
+        points=np.asarray(user_tri.points),
         offsets=offsets,
         vertices=wv,
         half_edges=wh,
-        polygon_of_triangle=poly,
-        region_of_triangle=region_np,
-        labels=labels_np,
-        frontier=final,
+        polygon_of_triangle=poly[:T_user],
+        region_of_triangle=region_np[:T_user],
+        labels=labels_np[: 3 * T_user],
+        frontier=final[: 3 * T_user],
         tips=rr.tips,
         tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32),
         repair=repair,
         num_regions=int(reg.num_regions),
-        triangulation=tri,
+        triangulation=user_tri,
         timings=times,
     )

@@ -575,3 +575,10 @@ class Triangulation:
 def bucket_size(n: int, minimum: int = 64) -> int:
     """Smallest power of two >= max(n, minimum): pad to this to avoid recompiling."""
     return max(minimum, 1 << max(0, int(n - 1).bit_length()))
+
+
+def fine_bucket_size(n: int, minimum: int = 1024) -> int:
+    """Smallest of `2^k x {1, 1.25, 1.5, 1.75}` >= max(n, minimum): at most 25 % padding."""
+    n = max(int(n), minimum)
+    base = 1 << (n.bit_length() - 1)
+    return next(int(base * f) for f in (1, 1.25, 1.5, 1.75, 2) if base * f >= n)
