@@ -125,7 +125,8 @@ def _pack(groups, p_off, t_off, T: int, V: int, dtype) -> Triangulation:
     Vertex and half-edge ids are shifted by the offsets, boundary twins become
     the sentinel `3T`; the slots left over are padded as `Triangulation.pad`
     pads (triangles `(0, 0, 0)` with boundary twins, `valid=False`; points
-    copies of the group's point 0). An empty group is a filler item.
+    copies of the group's point 0). An empty group is a filler item. Every
+    field is concatenated once over all items and copied in one slice per group.
     """
     S = len(groups)
     points = np.zeros((S, V, 2), dtype)
@@ -133,17 +134,35 @@ def _pack(groups, p_off, t_off, T: int, V: int, dtype) -> Triangulation:
     twins = np.full((S, 3 * T), 3 * T, np.int32)
     valid = np.zeros((S, T), bool)
     constrained = np.zeros((S, 3 * T), bool)
-    for s, g in enumerate(groups):
-        for k, t in enumerate(g):
-            v0, v1, t0, t1 = p_off[s, k], p_off[s, k + 1], t_off[s, k], t_off[s, k + 1]
-            points[s, v0:v1] = t.points
-            triangles[s, t0:t1] = np.asarray(t.triangles) + v0
-            tw = np.asarray(t.twins)
-            twins[s, 3 * t0: 3 * t1] = np.where(tw >= 3 * (t1 - t0), 3 * T, tw + 3 * t0)
-            valid[s, t0:t1] = t.valid
-            constrained[s, 3 * t0: 3 * t1] = t.constrained
-        if g:
-            points[s, p_off[s, len(g)]:] = points[s, 0]
+    items = [t for g in groups for t in g]
+    if not items:
+        return Triangulation(points, triangles, twins, valid, constrained)
+    n = np.array([len(g) for g in groups])
+    ss = np.repeat(np.arange(S), n)
+    kk = np.arange(ss.size) - np.repeat(np.cumsum(n) - n, n)
+    v0, t0 = p_off[ss, kk], t_off[ss, kk]
+    nt = t_off[ss, kk + 1] - t0
+
+    def cat(field, dt=None):
+        return np.concatenate([np.asarray(getattr(t, field), dt) for t in items])
+
+    all_points = cat("points", dtype)
+    # int32 arithmetic: `_shape` checked that 3T and the vertex offsets fit
+    all_tris = cat("triangles") + np.repeat(v0.astype(np.int32), nt)[:, None]
+    tw = cat("twins")
+    all_twins = np.where(tw >= np.repeat((3 * nt).astype(np.int32), 3 * nt), np.int32(3 * T),
+                         tw + np.repeat((3 * t0).astype(np.int32), 3 * nt))
+    all_valid, all_con = cat("valid"), cat("constrained")
+    pv = np.concatenate([[0], np.cumsum(p_off[np.arange(S), n])])  # group starts in the concatenation
+    pt = np.concatenate([[0], np.cumsum(t_off[np.arange(S), n])])
+    for s in np.flatnonzero(n).tolist():
+        nvs, nts = pv[s + 1] - pv[s], pt[s + 1] - pt[s]
+        points[s, :nvs] = all_points[pv[s]: pv[s + 1]]
+        points[s, nvs:] = points[s, 0]
+        triangles[s, :nts] = all_tris[pt[s]: pt[s + 1]]
+        twins[s, : 3 * nts] = all_twins[3 * pt[s]: 3 * pt[s + 1]]
+        valid[s, :nts] = all_valid[pt[s]: pt[s + 1]]
+        constrained[s, : 3 * nts] = all_con[3 * pt[s]: 3 * pt[s + 1]]
     return Triangulation(points, triangles, twins, valid, constrained)
 
 
@@ -232,11 +251,10 @@ class TriangulationBatch:
         Equal, item by item, to `lepp.analyze(self.item(i))`.
         """
         h = _host(res)  # with several processes: this process's rows only
-        out = []
-        for i, T in enumerate(np.asarray(self.num_triangles).tolist()):
-            if T:
-                out.append(_trim(jax.tree.map(lambda x: x[i], h), T, 0, 0))
-        return out
+        nt = np.asarray(self.num_triangles).astype(np.int64)
+        rows = np.flatnonzero(nt)
+        zeros = np.zeros(rows.size, np.int64)
+        return _split(h, rows, zeros, nt[rows], zeros)
 
 
 @jax.tree_util.register_dataclass
@@ -311,16 +329,10 @@ class TriangulationUnion:
         Equal, item by item, to `lepp.analyze` of the original triangulations.
         """
         h = _host(res.arrays)
-        roff = _local_rows(res.region_offsets)
-        toff = np.asarray(self.triangle_offsets)
-        out = []
-        for s in range(toff.shape[0]):
-            hs = jax.tree.map(lambda x: x[s], h)
-            for k in range(toff.shape[1] - 1):
-                t0, t1 = int(toff[s, k]), int(toff[s, k + 1])
-                if t1 > t0:
-                    out.append(_trim(hs, t1 - t0, t0, int(roff[s, k]), t1))
-        return out
+        roff = _local_rows(res.region_offsets).astype(np.int64)
+        toff = np.asarray(self.triangle_offsets).astype(np.int64)
+        rows, k = np.nonzero(toff[:, 1:] > toff[:, :-1])  # real items, in item order
+        return _split(h, rows, toff[rows, k], toff[rows, k + 1], roff[rows, k])
 
 
 # --- results ---------------------------------------------------------------
@@ -382,26 +394,33 @@ def _host(tree):
     return jax.tree.map(_local_rows, tree)
 
 
-def _trim(h: RegionArrays, T: int, t0: int, r0: int, t1: int | None = None) -> RegionAnalysis:
-    """Item of `T` triangles at slots `[t0, t0 + T)`, regions from `r0` (host)."""
-    t1 = t0 + T if t1 is None else t1
-    root_all = h.root[t0:t1] - t0
-    region = h.region[t0:t1]
-    is_root = root_all == np.arange(T)
-    valid = region < h.region.shape[0]  # padding triangles carry the capacity
-    roots = np.flatnonzero(is_root & valid).astype(np.int32)
-    R = roots.size
-    return RegionAnalysis(
-        longest=h.longest[t0:t1],
-        labels=h.labels[3 * t0: 3 * t1],
-        region=np.where(valid, region - r0, T).astype(np.int32),
-        root=roots,
-        area=h.area[r0: r0 + R],
-        perimeter=h.perimeter[r0: r0 + R],
-        num_triangles=h.num_triangles[r0: r0 + R],
-        num_vertices=(h.num_vertices[r0: r0 + R] if h.num_vertices is not None
-                      else np.full(R, -1, np.int32)),
-    )
+def _split(h: RegionArrays, rows, t0, t1, r0) -> list[RegionAnalysis]:
+    """Item `i`: triangle slots `[t0[i], t1[i])` of row `rows[i]`, regions from `r0[i]` (host).
+
+    The item's regions are the roots in its slot range (valid triangles that
+    are their own root), in order; padding triangles (region id = capacity)
+    get the item's own slot count, as `lepp.analyze` gives them.
+    """
+    cap = h.region.shape[-1]
+    roots = np.flatnonzero((h.root == np.arange(cap)) & (h.region < cap))  # flat over rows
+    base = rows * cap + t0
+    lo, hi = np.searchsorted(roots, base), np.searchsorted(roots, rows * cap + t1)
+    out = []
+    for r, a, b, q, i0, i1, o in zip(*(x.tolist() for x in (rows, t0, t1, r0, lo, hi, base))):
+        R = i1 - i0
+        region = h.region[r, a:b]
+        out.append(RegionAnalysis(
+            longest=h.longest[r, a:b],
+            labels=h.labels[r, 3 * a: 3 * b],
+            region=np.where(region < cap, region - q, b - a).astype(np.int32),
+            root=(roots[i0:i1] - o).astype(np.int32),
+            area=h.area[r, q: q + R],
+            perimeter=h.perimeter[r, q: q + R],
+            num_triangles=h.num_triangles[r, q: q + R],
+            num_vertices=(h.num_vertices[r, q: q + R] if h.num_vertices is not None
+                          else np.full(R, -1, np.int32)),
+        ))
+    return out
 
 
 # --- devices ---------------------------------------------------------------
