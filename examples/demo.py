@@ -1,7 +1,8 @@
 """Demo (`make demo`): the polygon mesh of 1000 random points, the size of the paper's Figure 7.
 
-Writes `demo-out/mesh.off` (the polygons) and `demo-out/stats.json` (counts
-and per-phase times), and prints a short summary. `main` is a list of steps;
+Writes `demo-out/mesh.off` (the polygons), `demo-out/stats.json` (counts
+and per-phase times) and `demo-out/figure7.png` (the mesh beside the Voronoi
+diagram of the same points), and prints a short summary. `main` is a list of steps;
 add yours after the mesh is built (it is returned).
 """
 
@@ -54,6 +55,10 @@ def main(n: int = 1000, seed: int = 0, out: str = OUT) -> lepp.PolygonMesh:
     extra = {"seed": seed, "seconds": {"mesh": time.perf_counter() - t0}}
     stats = write_outputs(mesh, out, extra)
     print(summary(stats, out))
+    from figure7 import figure7  # examples/figure7.py: the paper's Figure 7 for the same points
+
+    fig = figure7(os.path.join(out, "figure7.png"), n, seed)
+    print(f"  Figure 7               {fig['out']} (polygon mesh beside the Voronoi diagram)")
     return mesh
 
 
