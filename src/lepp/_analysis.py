@@ -83,7 +83,7 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     ntri = region_triangle_counts(reg.region)
     if vertex_counts:
         nver, err = region_vertex_counts(pts, tris, twins, labels, reg.region)
-        _check(err, "vertex fan cycles")
+        _check(err, "vertex counting")
     R = int(reg.num_regions)
     valid = np.asarray(tri.valid)
     region = np.asarray(reg.region)

@@ -22,7 +22,14 @@ import enum
 import jax
 import jax.numpy as jnp
 
-__all__ = ["EdgeLabel", "longest_edges", "edge_labels", "is_frontier"]
+__all__ = [
+    "EdgeLabel",
+    "longest_edges",
+    "half_edge_lengths2",
+    "longest_from_lengths2",
+    "edge_labels",
+    "is_frontier",
+]
 
 
 class EdgeLabel(enum.IntEnum):
@@ -32,42 +39,64 @@ class EdgeLabel(enum.IntEnum):
     BOUNDARY_TERMINAL = 3
 
 
-def _edge_keys(points, triangles):
-    a = triangles
-    b = jnp.roll(triangles, -1, axis=1)
-    d = points[b] - points[a]
-    length2 = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
-    return length2, jnp.minimum(a, b), jnp.maximum(a, b)
-
-
-def _greater(key, i, k):
-    """Edge i of each triangle is greater than edge k under the strict edge order."""
-    l2, lo, hi = key
-    return (l2[:, i] > l2[:, k]) | (
-        (l2[:, i] == l2[:, k])
-        & ((lo[:, i] > lo[:, k]) | ((lo[:, i] == lo[:, k]) & (hi[:, i] > hi[:, k])))
-    )
+def _greater(l2a, loa, hia, l2b, lob, hib):
+    """Edge a is greater than edge b under the strict edge order (elementwise)."""
+    return (l2a > l2b) | ((l2a == l2b) & ((loa > lob) | ((loa == lob) & (hia > hib))))
 
 
 @jax.jit
+def half_edge_lengths2(points: jax.Array, triangles: jax.Array) -> jax.Array:
+    """Squared length of every half-edge, `(T, 3)` float: column `j` is edge `j -> j+1`.
+
+    Gathers x and y separately (a `(T, 3, 2)` gather of `points` is slower
+    on XLA:CPU); XLA fuses the gathers into this one loop. Jittable,
+    differentiable.
+    """
+    x = points[:, 0][triangles]
+    y = points[:, 1][triangles]
+    dx = jnp.roll(x, -1, axis=1) - x
+    dy = jnp.roll(y, -1, axis=1) - y
+    return dx * dx + dy * dy
+
+
 def longest_edges(points: jax.Array, triangles: jax.Array) -> jax.Array:
     """Local index (0, 1 or 2) of every triangle's longest edge.
 
     **Arguments:** `points` `(V, 2)` float; `triangles` `(T, 3)` int32.
 
     **Returns:** `(T,)` int32: `j` such that half-edge `3t + j` is the longest
-    edge of triangle `t`. Jittable; ties broken by vertex ids (module docs).
+    edge of triangle `t`. Ties broken by vertex ids (module docs). Jittable;
+    called outside jit it runs two jitted stages, the squared lengths and
+    the comparison: 2.5x faster on XLA:CPU than one jit, which materialises
+    the gathered coordinates and their rotations as five `(T, 3)` arrays
+    (docs/performance.md).
     """
-    key = _edge_keys(points, triangles)
-    j01 = jnp.where(_greater(key, 1, 0), 1, 0)
-    # compare the winner of (0, 1) with edge 2
-    l2, lo, hi = key
-    t = jnp.arange(triangles.shape[0])
-    win = (l2[t, j01], lo[t, j01], hi[t, j01])
-    two_wins = (l2[:, 2] > win[0]) | (
-        (l2[:, 2] == win[0]) & ((lo[:, 2] > win[1]) | ((lo[:, 2] == win[1]) & (hi[:, 2] > win[2])))
-    )
-    return jnp.where(two_wins, 2, j01).astype(jnp.int32)
+    return longest_from_lengths2(half_edge_lengths2(points, triangles), triangles)
+
+
+@jax.jit
+def longest_from_lengths2(lengths2: jax.Array, triangles: jax.Array) -> jax.Array:
+    """`longest_edges` from the squared half-edge lengths `(T, 3)` of `half_edge_lengths2`. Jittable."""
+    b = jnp.roll(triangles, -1, axis=1)
+    lo = jnp.minimum(triangles, b)
+    hi = jnp.maximum(triangles, b)
+    l2 = lengths2
+
+    def gt(i, k):
+        return _greater(l2[:, i], lo[:, i], hi[:, i], l2[:, k], lo[:, k], hi[:, k])
+
+    # three pairwise comparisons, no gather of the winner's key
+    return jnp.where(gt(1, 0), jnp.where(gt(2, 1), 2, 1), jnp.where(gt(2, 0), 2, 0)).astype(jnp.int32)
+
+
+def longest_mask(longest: jax.Array) -> jax.Array:
+    """`(3T,)` bool: half-edge `h` is its triangle's longest edge. Jittable.
+
+    A broadcast compare (`jnp.repeat` with `total_repeat_length` lowers to a
+    gather and is ~20x slower on XLA:CPU).
+    """
+    T = longest.shape[0]
+    return (jnp.arange(3, dtype=jnp.int32)[None, :] == longest[:, None]).reshape(3 * T)
 
 
 @jax.jit
@@ -80,18 +109,13 @@ def edge_labels(longest: jax.Array, twins: jax.Array) -> jax.Array:
     **Returns:** `(3T,)` int8. Jittable.
     """
     nh = twins.shape[0]
-    h = jnp.arange(nh, dtype=jnp.int32)
-    own = (h % 3) == jnp.repeat(longest, 3, total_repeat_length=nh)
+    own = longest_mask(longest)
     boundary = twins >= nh
-    tw = jnp.where(boundary, 0, twins)
-    other = ((tw % 3) == longest[tw // 3]) & ~boundary
-    lab = jnp.where(
-        boundary,
-        jnp.where(own, EdgeLabel.BOUNDARY_TERMINAL, EdgeLabel.FRONTIER),
-        jnp.where(own & other, EdgeLabel.TERMINAL,
-                  jnp.where(own | other, EdgeLabel.INTERNAL, EdgeLabel.FRONTIER)),
-    )
-    return lab.astype(jnp.int8)
+    other = own.at[twins].get(mode="fill", fill_value=False)  # the sentinel reads False
+    # FRONTIER 0, INTERNAL 1, TERMINAL 2: the number of triangles whose longest edge it is;
+    # on the boundary, BOUNDARY_TERMINAL 3 if it is the longest edge, else FRONTIER
+    n = own.astype(jnp.int8) + other.astype(jnp.int8)
+    return jnp.where(boundary, 3 * own.astype(jnp.int8), n).astype(jnp.int8)
 
 
 def is_frontier(labels: jax.Array) -> jax.Array:

@@ -39,23 +39,31 @@ def first_marked(succ: jax.Array, marked: jax.Array, rounds: int | None = None):
 
     Invariant: no element strictly between `i` and `ptr[i]` is marked, so
     `ptr[i] := ptr[ptr[i]]` is safe whenever `ptr[i]` is unmarked; each round
-    doubles the distance covered.
+    doubles the distance covered. Needs `n < 2**30` (the pointer and a flag
+    share one int32).
     """
     n = succ.shape[0]
     cap = max_rounds(n) if rounds is None else rounds
-    ptr = jnp.where(marked, jnp.arange(n, dtype=succ.dtype), succ)
+    i = jnp.arange(n, dtype=jnp.int32)
+    ptr = jnp.where(marked, i, succ.astype(jnp.int32))
+    # Pack the pointer and "its target is marked" into one int32, 2 * ptr + flag:
+    # one gather per round then moves the pointer *and* its flag (a marked
+    # element points to itself with flag 1, so jumping from it changes
+    # nothing and no select is needed), and the stop test reads the fresh
+    # flags instead of gathering `marked` again (3 gathers a round -> 1).
+    state = 2 * ptr + marked[ptr].astype(jnp.int32)
 
-    def pending(p):
-        return ~marked[p]
+    def cond(s):
+        r, _, pending = s
+        return (r < cap) & pending
 
-    def cond(state):
-        r, p = state
-        return (r < cap) & jnp.any(pending(p))
+    def body(s):
+        r, e, _ = s
+        e = e[e >> 1]
+        return r + 1, e, jnp.any((e & 1) == 0)
 
-    def body(state):
-        r, p = state
-        return r + 1, jnp.where(pending(p), p[p], p)
-
-    _, ptr = jax.lax.while_loop(cond, body, (jnp.int32(0), ptr))
-    error = jnp.where(jnp.any(pending(ptr)), NOT_CONVERGED, 0).astype(jnp.int32)
-    return ptr, error
+    _, state, pending = jax.lax.while_loop(
+        cond, body, (jnp.int32(0), state, jnp.any((state & 1) == 0))
+    )
+    error = jnp.where(pending, NOT_CONVERGED, 0).astype(jnp.int32)
+    return state >> 1, error

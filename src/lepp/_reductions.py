@@ -13,8 +13,11 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
-from ._fans import fan_starts, next_half_edge
-from ._labels import is_frontier
+from ._labels import half_edge_lengths2, is_frontier
+from ._pointer_jumping import NOT_CONVERGED
+
+#: Error code of `region_vertex_counts`: `twins[twins[h]] != h` for some half-edge.
+CORRUPT_TWINS = 2
 
 __all__ = [
     "RegionReductions",
@@ -48,8 +51,10 @@ class RegionReductions:
 
 def triangle_areas(points: jax.Array, triangles: jax.Array) -> jax.Array:
     """Signed area of every triangle, `(T,)` float (positive for CCW). Jittable, differentiable."""
-    a, b, c = points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]]
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    # x and y gathered separately, as (T, 3) blocks: ~2x faster than points[triangles[:, j]]
+    x = points[:, 0][triangles]
+    y = points[:, 1][triangles]
+    return 0.5 * ((x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (y[:, 1] - y[:, 0]) * (x[:, 2] - x[:, 0]))
 
 
 @jax.jit
@@ -64,16 +69,18 @@ def region_areas(points: jax.Array, triangles: jax.Array, region: jax.Array) -> 
 
 @jax.jit
 def region_perimeters(points, triangles, labels, region) -> jax.Array:
-    """Length of every region's frontier walk, `(T,)` float. Differentiable w.r.t. `points`."""
+    """Length of every region's frontier walk, `(T,)` float. Differentiable w.r.t. `points`.
+
+    **Arguments:** `points` `(V, 2)` float; `triangles` `(T, 3)` int32;
+    `labels` `(3T,)` int8; `region` `(T,)` int32 (padding `T`). Jittable.
+    """
     T = triangles.shape[0]
-    d = points[jnp.roll(triangles, -1, axis=1)] - points[triangles]
-    l2 = (d * d).sum(-1).reshape(-1)
-    # safe sqrt: zero-length edges (padding triangles, whose boundary edges are
-    # frontier) would give 0 * inf = NaN gradients; real edges have l2 > 0
-    fr = is_frontier(labels) & (l2 > 0)
+    l2 = half_edge_lengths2(points, triangles)
+    # padding triangles (region T) have zero-length edges: leave them out of
+    # the sqrt too, or their gradients are 0 * inf = NaN
+    fr = is_frontier(labels).reshape(T, 3) & (region < T)[:, None]
     length = jnp.where(fr, jnp.sqrt(jnp.where(fr, l2, 1.0)), 0.0)
-    per_tri = length.reshape(T, 3).sum(axis=1)
-    return jax.ops.segment_sum(per_tri, region, num_segments=T)
+    return jax.ops.segment_sum(length.sum(axis=1), region, num_segments=T)
 
 
 @jax.jit
@@ -83,47 +90,179 @@ def region_triangle_counts(region: jax.Array) -> jax.Array:
     return jax.ops.segment_sum(jnp.ones(T, jnp.int32), region, num_segments=T)
 
 
-@jax.jit
 def region_vertex_counts(points, triangles, twins, labels, region):
     """Distinct vertices of every region, `(T,)` int32, and an int32 error code.
 
-    A vertex `v` belongs to region `r` once per fan of `r` at `v`. The fans
-    around `v` form a cycle: from a fan's start (a frontier half-edge `g`),
-    the clockwise neighbour fan contains `next(twin(g))`; at a boundary vertex
-    the cycle wraps from the boundary out-edge to the counter-clockwise-most
-    fan, which contains `next(b)` for the boundary half-edge `b` ending at `v`.
-    A fan start counts `v` for `r` only if no other fan of `r` in the cycle has
-    a smaller half-edge id. The loop runs as many rounds as the largest number
-    of fans at one vertex. `points` only provides `V`. Jittable.
+    **Arguments:** `points` `(V, 2)` (only `V` is used); `triangles` `(T, 3)`
+    int32; `twins` `(3T,)` int32, the real twins (`tri.twins`, constrained
+    edges *not* cut); `labels` `(3T,)` int8; `region` `(T,)` int32 (padding `T`).
+
+    **Returns:** `(counts, error)`, `counts` `(T,)` int32 (capacity, slots
+    `>= num_regions` zero) and `error`: `CORRUPT_TWINS` if `twins` is not an
+    involution, `NOT_CONVERGED` if the duplicate search did not finish (it
+    cannot, for consistent arrays), else 0. Jittable; called
+    outside jit it runs as four separately jitted stages (faster on XLA:CPU
+    than one jit, see docs/performance.md).
+
+    Method. Around a vertex `v`, the corners (half-edges leaving `v`) form
+    *runs*: maximal sequences of consecutive corners in one region (a barrier
+    edge lies inside a run). Corner `g` starts a run (at its clockwise end)
+    when its edge is on the boundary or has another region on its other side.
+    If `v` has no run start at all, all its corners are in one region (a
+    barrier-edge tip, say); then its frontier corners stand in. A region has
+    `v` once per run, except where it owns several runs of `v` (it touches
+    itself at `v`: a pinch). Two runs of one region are never adjacent, so
+    only interior vertices with 4 or more runs and boundary vertices with 3
+    or more can have such repeats (about 5 % of the vertices at 1e6 uniform
+    points); among those candidates, plus the tips, repeated `(vertex,
+    region)` pairs are removed exactly by a few rounds of a hash table
+    (`_duplicate_pairs`).
     """
+    run, per_vertex, corrupt = _vertex_runs(points, triangles, twins, region)
+    start, candidate, counts = _run_starts(triangles, per_vertex, run, labels, region)
+    listed, num = _candidate_triangles(candidate)
+    counts, error = _remove_duplicates(counts, listed, num, triangles, candidate, region)
+    return counts, jnp.maximum(corrupt, error)
+
+
+@jax.jit
+def _vertex_runs(points, triangles, twins, region):
+    """Run starts `(3T,)` bool; per vertex, `2 * runs + (1 if on the boundary)` `(V,)` int32; error code."""
     V = points.shape[0]
     T = triangles.shape[0]
     nh = 3 * T
-    h = jnp.arange(nh, dtype=jnp.int32)
-    fr = is_frontier(labels)
-    start, err = fan_starts(twins, fr)
-    origin = triangles.reshape(-1)
-    target = origin[next_half_edge(h)]
-    reg = jnp.repeat(region, 3, total_repeat_length=nh)
-    real = fr & (reg < T)  # padding triangles have region T
+    origin = triangles.reshape(nh)
+    reg_h = jnp.broadcast_to(region[:, None], (T, 3)).reshape(nh)
+    real = reg_h < T  # padding triangles have region T
     boundary = twins >= nh
-    b_in = jnp.zeros(V, jnp.int32).at[jnp.where(boundary & real, target, V)].set(h, mode="drop")
-    across = jnp.where(boundary, b_in[origin], twins)
-    prev_fan = start[next_half_edge(across)]
+    tw = jnp.where(boundary, 0, twins)
+    across = region[tw // 3]
+    run = real & (boundary | (across != reg_h))
+    per_vertex = jax.ops.segment_sum(
+        2 * run.astype(jnp.int32) + (boundary & real).astype(jnp.int32),
+        jnp.where(real, origin, V),
+        num_segments=V,
+    )
+    # twins must be an involution; else the counts mean nothing (corrupt arrays)
+    h = jnp.arange(nh, dtype=jnp.int32)
+    corrupt = jnp.any(real & ~boundary & (twins[tw] != h))
+    return run, per_vertex, jnp.where(corrupt, CORRUPT_TWINS, 0).astype(jnp.int32)
+
+
+@jax.jit
+def _run_starts(triangles, per_vertex, run, labels, region):
+    """Counted half-edges `start`, the `candidate` duplicates among them (both `(3T,)` bool), counts `(T,)`."""
+    T = triangles.shape[0]
+    packed = per_vertex[triangles.reshape(3 * T)]
+    runs = packed >> 1
+    on_boundary = (packed & 1) == 1
+    real = jnp.broadcast_to(region[:, None] < T, (T, 3)).reshape(3 * T)
+    start = run | (real & is_frontier(labels) & (runs == 0))
+    candidate = start & ((runs >= 4) | (on_boundary & (runs >= 3)) | (runs == 0))
+    counts = jax.ops.segment_sum(start.reshape(T, 3).sum(axis=1, dtype=jnp.int32), region, num_segments=T)
+    return start, candidate, counts
+
+
+@jax.jit
+def _candidate_triangles(candidate):
+    """The triangles holding a candidate, `(cap,)` int32 padded with `T`, and how many there are."""
+    T = candidate.shape[0] // 3
+    return _compact(candidate.reshape(T, 3).any(axis=1), _candidate_capacity(T))
+
+
+@jax.jit
+def _remove_duplicates(counts, listed, num, triangles, candidate, region):
+    """`counts` minus the repeated `(vertex, region)` pairs among the candidates; and the error code."""
+    T = triangles.shape[0]
+    nh = 3 * T
+    origin = triangles.reshape(nh)
+    cap = listed.shape[0]
+
+    # the candidates' half-edges: up to 3 per listed triangle, compacted once
+    # more so that the hash rounds run on `cap` entries, not `3 cap` (2x faster)
+    g = (3 * listed[:, None] + jnp.arange(3, dtype=jnp.int32)).reshape(3 * cap)
+    at, n = _compact(candidate.at[g].get(mode="fill", fill_value=False), cap)
+    g = jnp.minimum(g.at[at].get(mode="fill", fill_value=0), nh - 1)
+    dups, error = jax.lax.cond(
+        (num <= cap) & (n <= cap),
+        lambda: _duplicate_pairs(g, jnp.arange(cap) < n, origin, region),
+        # fallback for unusual inputs (never taken at 1e6 uniform points)
+        lambda: _duplicate_pairs(jnp.arange(nh, dtype=jnp.int32), candidate, origin, region),
+    )
+    return counts - dups, error
+
+
+def _candidate_capacity(T: int) -> int:
+    """Static number of candidate triangles handled without the full fallback.
+
+    T/4: at 1e6 uniform points 11.5 % of the triangles hold a candidate.
+    """
+    return min(T, max(64, T // 4))
+
+
+def _compact(mask: jax.Array, size: int):
+    """`(buffer, count)`: the indices of the True entries of `(n,)` `mask`, in order.
+
+    `buffer` is `(size,)` int32, padded with `n`; entries beyond `size` are
+    dropped (check `count <= size`). Jittable.
+    """
+    n = mask.shape[0]
+    pos = jnp.cumsum(mask.astype(jnp.int32)) - 1
+    i = jnp.arange(n, dtype=jnp.int32)
+    buf = jnp.full(size, n, jnp.int32).at[jnp.where(mask, pos, size)].set(i, mode="drop")
+    return buf, pos[-1] + 1
+
+
+def _table_size(K: int) -> int:
+    """Slots of the hash table for `K` keys: a power of two >= 2K."""
+    return 1 << max(1, (2 * K - 1).bit_length())
+
+
+def _mix(x):
+    """A 32-bit integer mixer (murmur3's finaliser), uint32 -> uint32."""
+    x = x ^ (x >> 16)
+    x = x * jnp.uint32(0x85EBCA6B)
+    x = x ^ (x >> 13)
+    x = x * jnp.uint32(0xC2B2AE35)
+    return x ^ (x >> 16)
+
+
+def _duplicate_pairs(g, live, origin, region):
+    """Per region, how many of the half-edges `g[live]` repeat an `(origin vertex, region)` pair.
+
+    **Arguments:** `g` `(K,)` int32 half-edge ids (in range), `live` `(K,)`
+    bool; `origin` `(3T,)` int32; `region` `(T,)` int32.
+
+    **Returns:** `(counts, error)`: `(T,)` int32 per region, int32 scalar.
+
+    Exact for any input: in a round, all still-open entries with one key hash
+    to one slot; the smallest position in the slot wins, and if its key is
+    theirs they are all settled (one of them counted, the rest duplicates),
+    else all retry with a fresh hash. Every round settles the winner's key in
+    each occupied slot, so the loop ends; typically after 2-3 rounds.
+    """
+    K = g.shape[0]
+    T = region.shape[0]
+    p = jnp.arange(K, dtype=jnp.int32)
+    v = origin[g]
+    r = region[g // 3]
+    size = _table_size(K)
+    key = _mix(v.astype(jnp.uint32) * jnp.uint32(0x9E3779B1) ^ r.astype(jnp.uint32))
 
     def cond(s):
-        i, cur, closed, dup = s
-        return (i < nh) & ~jnp.all(closed)
+        i, open_, _ = s
+        return (i <= K) & jnp.any(open_)
 
     def body(s):
-        i, cur, closed, dup = s
-        cur = jnp.where(closed, cur, prev_fan[cur])
-        back = cur == h
-        dup = dup | (~closed & ~back & (reg[cur] == reg) & (cur < h))
-        return i + 1, cur, closed | back, dup
+        i, open_, dup = s
+        salt = i.astype(jnp.uint32) * jnp.uint32(0x27D4EB2F)
+        slot = (_mix(key ^ salt) & jnp.uint32(size - 1)).astype(jnp.int32)
+        slot = jnp.where(open_, slot, size)
+        table = jnp.full(size, K, jnp.int32).at[slot].min(p, mode="drop")
+        w = jnp.minimum(table[jnp.minimum(slot, size - 1)], K - 1)
+        settled = open_ & (v[w] == v) & (r[w] == r)
+        return i + 1, open_ & ~settled, dup | (settled & (w != p))
 
-    init = (jnp.int32(0), h, ~real, jnp.zeros(nh, bool))
-    _, _, closed, dup = jax.lax.while_loop(cond, body, init)
-    counts = jax.ops.segment_sum((real & ~dup).astype(jnp.int32), reg, num_segments=T)
-    error = jnp.maximum(err, jnp.where(jnp.all(closed), 0, 1)).astype(jnp.int32)
-    return counts, error
+    _, open_, dup = jax.lax.while_loop(cond, body, (jnp.int32(0), live, jnp.zeros(K, bool)))
+    counts = jax.ops.segment_sum(dup.astype(jnp.int32), jnp.where(dup, r, T), num_segments=T)
+    return counts, jnp.where(jnp.any(open_), NOT_CONVERGED, 0).astype(jnp.int32)

@@ -55,7 +55,6 @@ def region_parents(longest: jax.Array, twins: jax.Array) -> jax.Array:
     return jnp.where(mutual, jnp.minimum(t, parent), parent).astype(jnp.int32)
 
 
-@jax.jit
 def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regions:
     """Terminal-edge region of every triangle.
 
@@ -63,14 +62,27 @@ def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regi
     `(3T,)` int32; `valid` `(T,)` bool (False for padding).
 
     **Returns:** `Regions`. Jittable; `num_regions` is a traced scalar, so
-    per-region arrays elsewhere use the static capacity `T`.
+    per-region arrays elsewhere use the static capacity `T`. Called outside
+    jit it runs three separately jitted stages (parents, pointer jumping,
+    compact ids): 1.4x faster on XLA:CPU than one jit (docs/performance.md).
     """
-    T = longest.shape[0]
-    t = jnp.arange(T, dtype=jnp.int32)
     parent = region_parents(longest, twins)
-    is_root = parent == t
-    root, error = first_marked(parent, is_root)
-    counted = is_root & valid
+    root, error = _roots(parent)
+    region, num_regions = _compact_ids(parent, root, valid)
+    return Regions(region, root, num_regions, error)
+
+
+@jax.jit
+def _roots(parent):
+    T = parent.shape[0]
+    return first_marked(parent, parent == jnp.arange(T, dtype=jnp.int32))
+
+
+@jax.jit
+def _compact_ids(parent, root, valid):
+    """Region ids numbered in the order of their roots; padding gets `T`."""
+    T = parent.shape[0]
+    counted = (parent == jnp.arange(T, dtype=jnp.int32)) & valid
     index = jnp.cumsum(counted.astype(jnp.int32)) - 1
     region = jnp.where(valid, index[root], T).astype(jnp.int32)
-    return Regions(region, root, jnp.sum(counted, dtype=jnp.int32), error)
+    return region, jnp.sum(counted, dtype=jnp.int32)
