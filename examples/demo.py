@@ -9,6 +9,7 @@ add yours after the mesh is built (it is returned).
 from __future__ import annotations
 
 import os
+import sys
 import time
 
 import numpy as np
@@ -55,6 +56,7 @@ def main(n: int = 1000, seed: int = 0, out: str = OUT) -> lepp.PolygonMesh:
     extra = {"seed": seed, "seconds": {"mesh": time.perf_counter() - t0}}
     stats = write_outputs(mesh, out, extra)
     print(summary(stats, out))
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from figure7 import figure7  # examples/figure7.py: the paper's Figure 7 for the same points
 
     fig = figure7(os.path.join(out, "figure7.png"), n, seed)
