@@ -71,7 +71,7 @@ def bench(n: int, repeats: int, dtype, seed: int) -> None:
     def prep():
         q = _tri._as_points(pts)
         _tri._check_point_set(q)
-        return Triangulation.from_arrays(q, out["triangles"], out["neighbors"])
+        return Triangulation.from_arrays(q, out["triangles"], out["neighbors"], check_overlap=False)
 
     t_prep = statistics.median([_timed(prep) for _ in range(host_rep)])
     t_all = statistics.median([_timed(lambda: Triangulation.from_points(pts)) for _ in range(host_rep)])

@@ -101,7 +101,7 @@ def region_vertex_counts(points, triangles, twins, labels, region):
     `>= num_regions` zero) and `error`: `CORRUPT_TWINS` if `twins` is not an
     involution, `NOT_CONVERGED` if the duplicate search did not finish (it
     cannot, for consistent arrays), else 0. Jittable; called
-    outside jit it runs as four separately jitted stages (faster on XLA:CPU
+    outside jit it runs as six separately jitted stages (faster on XLA:CPU
     than one jit, see docs/performance.md).
 
     Method. Around a vertex `v`, the corners (half-edges leaving `v`) form
@@ -118,49 +118,52 @@ def region_vertex_counts(points, triangles, twins, labels, region):
     region)` pairs are removed exactly by a few rounds of a hash table
     (`_duplicate_pairs`).
     """
-    run, per_vertex, corrupt = _vertex_runs(points, triangles, twins, region)
-    start, candidate, counts = _run_starts(triangles, per_vertex, run, labels, region)
+    code, corrupt = _corner_runs(triangles, twins, region)
+    per_vertex = _per_vertex_sums(points, triangles, code)
+    candidate, counts = _run_starts(triangles, per_vertex, code, labels, region)
     listed, num = _candidate_triangles(candidate)
     counts, error = _remove_duplicates(counts, listed, num, triangles, candidate, region)
     return counts, jnp.maximum(corrupt, error)
 
 
 @jax.jit
-def _vertex_runs(points, triangles, twins, region):
-    """Run starts `(3T,)` bool; per vertex, `2 * runs + (1 if on the boundary)` `(V,)` int32; error code."""
-    V = points.shape[0]
+def _corner_runs(triangles, twins, region):
+    """`(3T,)` int32 `2 * (starts a run) + (boundary half-edge)` (0 for padding), and an error code."""
     T = triangles.shape[0]
     nh = 3 * T
-    origin = triangles.reshape(nh)
     reg_h = jnp.broadcast_to(region[:, None], (T, 3)).reshape(nh)
     real = reg_h < T  # padding triangles have region T
     boundary = twins >= nh
     tw = jnp.where(boundary, 0, twins)
-    across = region[tw // 3]
-    run = real & (boundary | (across != reg_h))
-    per_vertex = jax.ops.segment_sum(
-        2 * run.astype(jnp.int32) + (boundary & real).astype(jnp.int32),
-        jnp.where(real, origin, V),
-        num_segments=V,
-    )
+    run = real & (boundary | (region[tw // 3] != reg_h))
     # twins must be an involution; else the counts mean nothing (corrupt arrays)
     h = jnp.arange(nh, dtype=jnp.int32)
     corrupt = jnp.any(real & ~boundary & (twins[tw] != h))
-    return run, per_vertex, jnp.where(corrupt, CORRUPT_TWINS, 0).astype(jnp.int32)
+    code = 2 * run.astype(jnp.int32) + (boundary & real).astype(jnp.int32)
+    return code, jnp.where(corrupt, CORRUPT_TWINS, 0).astype(jnp.int32)
 
 
 @jax.jit
-def _run_starts(triangles, per_vertex, run, labels, region):
-    """Counted half-edges `start`, the `candidate` duplicates among them (both `(3T,)` bool), counts `(T,)`."""
+def _per_vertex_sums(points, triangles, code):
+    """Per vertex, `2 * runs + (1 if on the boundary)`, `(V,)` int32.
+
+    Its own jit: fused with `_corner_runs`, the scatter is ~1.5x slower on XLA:CPU.
+    """
+    return jax.ops.segment_sum(code, triangles.reshape(code.shape[0]), num_segments=points.shape[0])
+
+
+@jax.jit
+def _run_starts(triangles, per_vertex, code, labels, region):
+    """The `candidate` repeats `(3T,)` bool and the per-region counts before removing them `(T,)`."""
     T = triangles.shape[0]
     packed = per_vertex[triangles.reshape(3 * T)]
     runs = packed >> 1
     on_boundary = (packed & 1) == 1
     real = jnp.broadcast_to(region[:, None] < T, (T, 3)).reshape(3 * T)
-    start = run | (real & is_frontier(labels) & (runs == 0))
+    start = (code >= 2) | (real & is_frontier(labels) & (runs == 0))
     candidate = start & ((runs >= 4) | (on_boundary & (runs >= 3)) | (runs == 0))
     counts = jax.ops.segment_sum(start.reshape(T, 3).sum(axis=1, dtype=jnp.int32), region, num_segments=T)
-    return start, candidate, counts
+    return candidate, counts
 
 
 @jax.jit

@@ -227,29 +227,47 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
         nb[flipped, 1], nb[flipped, 2] = nb[flipped, 2].copy(), nb[flipped, 1].copy()
     nh = 3 * T
     # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3
-    nbh = nb[:, [2, 0, 1]].reshape(-1)
+    nbh = np.empty((T, 3), np.int32)
+    nbh[:, 0], nbh[:, 1], nbh[:, 2] = nb[:, 2], nb[:, 0], nb[:, 1]
+    nbh = nbh.reshape(nh)
     inner = nbh >= 0
-    n3 = 3 * np.where(inner, nbh, 0)
-    a = tris.reshape(-1)
-    b = np.roll(tris, -1, axis=1).reshape(-1)
-    # the twin runs b -> a in triangle n: find b among n's vertices (int32
-    # indices and `take`: ~3x faster than fancy indexing with int64)
-    r0, r1, r2 = a.take(n3), a.take(n3 + 1), a.take(n3 + 2)
-    e0, e1 = r0 == b, r1 == b
-    nxt = np.where(e0, r1, np.where(e1, r2, r0))  # target of the twin if found
-    bad = inner & ~((e0 | e1 | (r2 == b)) & (nxt == a))
-    if bad.any():
-        h = int(np.flatnonzero(bad)[0])
-        raise ValueError(
-            f"neighbors are inconsistent with triangles: triangle {h // 3} claims neighbour "
-            f"{int(nbh[h])} across edge ({a[h]}, {b[h]}), which does not contain it"
-        )
+    n = np.where(inner, nbh, 0)
+    b = np.empty((T, 3), np.int32)
+    b[:, 0], b[:, 1], b[:, 2] = tris[:, 1], tris[:, 2], tris[:, 0]
+    b = b.reshape(nh)
+    # the twin of h = (a -> b) starts at b in triangle n: find b among n's
+    # vertices (one row gather). Together with the involution check below this
+    # also proves that the twin ends at a (its own twin is h, which starts at
+    # a), so no further endpoint check is needed.
+    rows = tris.take(n, axis=0)
+    e1 = rows[:, 1] == b
+    e2 = rows[:, 2] == b
+    found = (rows[:, 0] == b) | e1 | e2
+    n *= 3
+    n += e1
+    n += 2 * e2
     h = np.arange(nh, dtype=np.int32)
-    tw = np.where(inner, n3 + np.where(e0, 0, np.where(e1, 1, 2)).astype(np.int32), h)
-    if not (tw.take(tw) == h).all():
-        raise ValueError("neighbors are not symmetric")
+    tw = np.where(inner & found, n, h)
+    if not (found | ~inner).all() or not (tw.take(tw) == h).all():
+        _explain_bad_neighbors(tris, nbh, inner, tw, h)
     tw[~inner] = nh
     return tw
+
+
+def _explain_bad_neighbors(tris, nbh, inner, tw, h) -> None:
+    """Raise the `ValueError` for neighbours that failed the checks (slow path)."""
+    a = tris.reshape(-1)
+    b = np.roll(tris, -1, axis=1).reshape(-1)
+    rows = tris[np.where(inner, nbh, 0)]
+    holds = (rows == a[:, None]).any(axis=1) & (rows == b[:, None]).any(axis=1)
+    bad = inner & ~holds
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"neighbors are inconsistent with triangles: triangle {i // 3} claims neighbour "
+            f"{int(nbh[i])} across edge ({a[i]}, {b[i]}), which does not contain it"
+        )
+    raise ValueError("neighbors are not symmetric")
 
 
 def _check_manifold_vertices(tris: np.ndarray, twins: np.ndarray, num_points: int) -> None:
