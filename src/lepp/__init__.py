@@ -7,9 +7,11 @@ flat arrays; drivers run them and return NumPy arrays.
 
 from ._triangulation import Triangulation, bucket_size
 from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
+from ._labels import half_edge_lengths2
 from ._pointer_jumping import NOT_CONVERGED, first_marked
 from ._regions import Regions, find_regions, region_parents
 from ._fans import fan_starts
+from ._reductions import CORRUPT_TWINS
 from ._reductions import (
     RegionReductions,
     region_areas,
@@ -51,6 +53,8 @@ __all__ = [
     "longest_edges",
     "edge_labels",
     "is_frontier",
+    "half_edge_lengths2",
+    "CORRUPT_TWINS",
     "first_marked",
     "NOT_CONVERGED",
     "Regions",
