@@ -4,6 +4,7 @@ Usage:
 
     .venv/bin/python benchmarks/bench_kernels.py [--sizes 1e4 1e5 1e6] [--repeats 7]
                                                  [--dtype float32|float64] [--seed 0]
+                                                 [--order triangle|morton|random]
 
 For each size `n` (uniform points in the unit square) it prints:
 
@@ -17,6 +18,11 @@ For each size `n` (uniform points in the unit square) it prints:
   stages that make up labels + regions + reductions;
 - `analyze` (the host driver, end to end, including transfers), and
   `fan_starts` on its own for information (it is part of `vertex_counts`).
+
+`--order` renumbers the triangles before the kernels run: `triangle` keeps
+Triangle's order, `morton` sorts them along a Z-order curve
+(`Triangulation.morton_permutation`, its host time is printed), `random`
+shuffles them (a stand-in for triangulations from elsewhere).
 
 Host timings are medians of 3 runs. The machine may be shared: run it twice
 and compare before trusting a difference.
@@ -56,7 +62,7 @@ def _stage(name, f, repeats, rows):
     return out
 
 
-def bench(n: int, repeats: int, dtype, seed: int) -> None:
+def bench(n: int, repeats: int, dtype, seed: int, order: str = "triangle") -> None:
     import triangle as tr
 
     rng = np.random.default_rng(seed)
@@ -77,9 +83,16 @@ def bench(n: int, repeats: int, dtype, seed: int) -> None:
     t_all = statistics.median([_timed(lambda: Triangulation.from_points(pts)) for _ in range(host_rep)])
     tri = Triangulation.from_points(pts)
     T = tri.num_triangles
-    print(f"n = {n:d} points, T = {T:d} triangles, dtype {np.dtype(dtype).name}")
+    print(f"n = {n:d} points, T = {T:d} triangles, dtype {np.dtype(dtype).name}, order {order}")
     print(f"  {'triangle':<24s} {t_tri * 1e3:10.1f} ms")
     print(f"  {'host prep':<24s} {t_prep * 1e3:10.1f} ms   (from_points total {t_all * 1e3:.1f} ms)")
+    if order == "morton":
+        t_m = statistics.median([_timed(lambda: tri.permute_triangles(tri.morton_permutation()))
+                                 for _ in range(host_rep)])
+        print(f"  {'morton renumbering':<24s} {t_m * 1e3:10.1f} ms")
+        tri = tri.permute_triangles(tri.morton_permutation())
+    elif order == "random":
+        tri = tri.permute_triangles(np.random.default_rng(seed).permutation(T))
 
     P = jnp.asarray(tri.points)
     X = jnp.asarray(tri.triangles)
@@ -118,13 +131,14 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--dtype", choices=["float32", "float64"], default="float32")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--order", choices=["triangle", "morton", "random"], default="triangle")
     args = ap.parse_args()
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
     print(f"jax {jax.__version__}, backend {jax.default_backend()}, {jax.device_count()} device(s), "
           f"x64 {'on' if args.dtype == 'float64' else 'off'}, repeats {args.repeats}")
     for n in args.sizes:
-        bench(int(n), max(args.repeats, 5), getattr(np, args.dtype), args.seed)
+        bench(int(n), max(args.repeats, 5), getattr(np, args.dtype), args.seed, args.order)
 
 
 if __name__ == "__main__":

@@ -455,7 +455,9 @@ class Triangulation:
 
     # -- builders ----------------------------------------------------------
     @classmethod
-    def from_arrays(cls, points, triangles, neighbors=None, *, check_overlap: bool = True) -> "Triangulation":
+    def from_arrays(
+        cls, points, triangles, neighbors=None, *, check_overlap: bool = True, reorder: bool = False
+    ) -> "Triangulation":
         """Build from arrays the user already has.
 
         **Arguments:**
@@ -470,6 +472,9 @@ class Triangulation:
         - `check_overlap`: also reject triangles that overlap without sharing
           an edge (winding fans, crossing boundaries); costs one pass over the
           corners. `from_points` turns it off: Delaunay output is embedded.
+        - `reorder`: renumber the triangles along a Z-order curve
+          (`morton_permutation`); the kernels run up to 2x faster at 1e6
+          triangles given in random order. Points keep their order.
 
         Raises `ValueError` for non-finite coordinates, fewer than 3 points,
         indices out of range, repeated or collinear triangle vertices, an edge
@@ -487,11 +492,12 @@ class Triangulation:
         if check_overlap:
             _check_embedded(pts, tris, twins)
         T = tris.shape[0]
-        return cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+        tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+        return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
 
     @classmethod
     def from_points(
-        cls, points, method: Literal["triangle", "scipy"] = "triangle"
+        cls, points, method: Literal["triangle", "scipy"] = "triangle", *, reorder: bool = False
     ) -> "Triangulation":
         """Delaunay triangulation of a point set.
 
@@ -501,13 +507,16 @@ class Triangulation:
         - `method`: `"triangle"` (Shewchuk's Triangle; fast; free for
           non-commercial use only) or `"scipy"` (`scipy.spatial.Delaunay`,
           Qhull; slower, BSD licensed).
+        - `reorder`: renumber the triangles along a Z-order curve (see
+          `from_arrays`). Off by default: Triangle's own order is already
+          about as local (docs/performance.md); Qhull's is not.
 
         The output vertices are the input points in input order.
         """
         pts = _as_points(points)
         _check_point_set(pts)
         tris, nb = _delaunay(pts, method)
-        return cls.from_arrays(pts, tris, nb, check_overlap=False)
+        return cls.from_arrays(pts, tris, nb, check_overlap=False, reorder=reorder)
 
     @classmethod
     def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
@@ -584,10 +593,79 @@ class Triangulation:
             return tw
         return np.where(self.constrained, tw.shape[0], tw).astype(np.int32)
 
+    def morton_permutation(self) -> np.ndarray:
+        """Order of the triangles along a Z-order (Morton) curve of their centroids (host).
+
+        **Returns:** `(T,)` int32 `perm`: new triangle `i` is old triangle
+        `perm[i]`. Padding triangles (`valid` False) keep their order, last.
+        Two stable 16-bit radix passes on a 32-bit code; about 0.2 s at 2e6
+        triangles.
+        """
+        tris = np.asarray(self.triangles)
+        valid = np.asarray(self.valid)
+        real = np.flatnonzero(valid).astype(np.int32)
+        pts = np.asarray(self.points)
+        x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
+        y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
+        t = tris[real]
+        cx = x.take(t[:, 0]) + x.take(t[:, 1]) + x.take(t[:, 2])  # 3 x centroid
+        cy = y.take(t[:, 0]) + y.take(t[:, 1]) + y.take(t[:, 2])
+        if real.size:
+            x0, y0 = cx.min(), cy.min()
+            span = max(cx.max() - x0, cy.max() - y0)
+            scale = 65535.0 / span if span > 0 else 0.0
+            code = _spread_bits16(((cx - x0) * scale).astype(np.uint32)) | (
+                _spread_bits16(((cy - y0) * scale).astype(np.uint32)) << 1
+            )
+            # LSD radix sort: numpy sorts 16-bit keys with a stable radix sort
+            order = np.argsort((code & 0xFFFF).astype(np.uint16), kind="stable")
+            order = order[np.argsort((code[order] >> 16).astype(np.uint16), kind="stable")]
+            real = real[order]
+        return np.concatenate([real, np.flatnonzero(~valid).astype(np.int32)])
+
+    def permute_triangles(self, perm) -> "Triangulation":
+        """Renumber the triangles: new triangle `i` is old triangle `perm[i]` (host).
+
+        Vertex rotation inside each triangle, the points and their order are
+        kept; twins, `valid` and `constrained` follow the triangles. Use with
+        `morton_permutation` to speed the kernels up on triangulations in
+        random order (1.5-2x at 1e6 points; Triangle's own order is already
+        local, see docs/performance.md).
+        """
+        perm = np.asarray(perm)
+        T = self.num_triangles
+        if perm.shape != (T,) or not np.array_equal(np.bincount(perm, minlength=T), np.ones(T)):
+            raise ValueError(f"perm must be a permutation of range({T})")
+        perm = perm.astype(np.int32)
+        inv = np.empty(T, np.int32)
+        inv[perm] = np.arange(T, dtype=np.int32)
+        nh = 3 * T
+        tw = np.asarray(self.twins).reshape(T, 3).take(perm, axis=0).reshape(nh)
+        inner = tw < nh
+        g = np.where(inner, tw, 0)
+        twins = np.where(inner, 3 * inv.take(g // 3) + g % 3, nh).astype(np.int32)
+        con = np.asarray(self.constrained).reshape(T, 3).take(perm, axis=0).reshape(nh)
+        return Triangulation(
+            self.points,
+            np.asarray(self.triangles).take(perm, axis=0),
+            twins,
+            np.asarray(self.valid).take(perm),
+            con,
+        )
+
     def area(self) -> float:
         """Total area of the valid triangles (host, float64)."""
         tris = np.asarray(self.triangles)[np.asarray(self.valid)]
         return float(_signed_double_areas(np.asarray(self.points), tris).sum() / 2)
+
+
+def _spread_bits16(v: np.ndarray) -> np.ndarray:
+    """Interleave zeros into the low 16 bits of `v` (uint32): bit k goes to bit 2k."""
+    v = v & 0xFFFF
+    v = (v | (v << 8)) & 0x00FF00FF
+    v = (v | (v << 4)) & 0x0F0F0F0F
+    v = (v | (v << 2)) & 0x33333333
+    return (v | (v << 1)) & 0x55555555
 
 
 def bucket_size(n: int, minimum: int = 64) -> int:
