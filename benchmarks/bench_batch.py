@@ -47,37 +47,26 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import time
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import lepp
+from _timing import measure, once
 from lepp._labels import edge_labels, longest_edges
 from lepp._reductions import region_areas, region_perimeters, region_triangle_counts, region_vertex_counts
 from lepp._regions import find_regions
 
 
 def _timed(f):
-    t0 = time.perf_counter()
-    jax.block_until_ready(f())
-    return time.perf_counter() - t0
-
-
-def _timed2(f):
-    """Wall-clock and process CPU seconds (all threads) of one call."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    jax.block_until_ready(f())
-    return time.perf_counter() - t0, time.process_time() - c0
+    return once(f)[0]
 
 
 def _measure(f, repeats):
     """(compile, steady wall median, steady CPU median, steady wall min) in seconds."""
-    first, _ = _timed2(f)
-    runs = [_timed2(f) for _ in range(repeats)]
-    med = statistics.median(w for w, _ in runs)
-    return max(first - med, 0.0), med, statistics.median(c for _, c in runs), min(w for w, _ in runs)
+    t = measure(f, repeats)
+    return t.compile, t.median, t.cpu, t.min
 
 
 def _stages(tri_arrays, vertex_counts):

@@ -21,23 +21,17 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
-import time
 
 import numpy as np
 
 import lepp
+from _timing import measure
 from lepp import _io, _triangle_io
 
 
 def timed(f, repeats):
-    walls, cpus = [], []
-    for _ in range(repeats):
-        w, c = time.perf_counter(), time.process_time()
-        f()
-        walls.append(time.perf_counter() - w)
-        cpus.append(time.process_time() - c)
-    return statistics.median(walls), statistics.median(cpus)
+    t = measure(f, repeats, warm=False)
+    return t.median, t.cpu
 
 
 def python_off(points, offsets, vertices) -> bytes:

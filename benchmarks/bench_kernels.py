@@ -14,8 +14,9 @@ For each size `n` (uniform points in the unit square) it prints:
   renumbering), and `from_points` as a whole;
 - per kernel stage, the first call (trace + compile + one run; `compile` is
   first call minus the steady-state median) and the steady-state median of
-  `--repeats` calls (each timed with `block_until_ready`), then the sum of the
-  stages that make up labels + regions + reductions;
+  `--repeats` calls (each timed with `block_until_ready`; the minimum in
+  brackets), then the sum of the stages that make up labels + regions +
+  reductions;
 - `analyze` (the host driver, end to end, including transfers), and
   `fan_starts` on its own for information (it is part of `vertex_counts`).
 
@@ -31,6 +32,7 @@ and compare before trusting a difference.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -43,22 +45,24 @@ from lepp import _triangulation as _tri
 from lepp._triangulation import Triangulation
 
 
-def _median_time(f, repeats):
+def _times(f, repeats):
     ts = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         jax.block_until_ready(f())
         ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+    return ts
 
 
 def _stage(name, f, repeats, rows):
     t0 = time.perf_counter()
     out = jax.block_until_ready(f())
     first = time.perf_counter() - t0
-    med = _median_time(f, repeats)
-    rows.append((name, first, med))
-    print(f"  {name:<24s} compile {max(first - med, 0.0) * 1e3:8.1f} ms   steady {med * 1e3:8.2f} ms", flush=True)
+    ts = _times(f, repeats)
+    med, best = statistics.median(ts), min(ts)
+    rows.append((name, first, med, best))
+    print(f"  {name:<24s} compile {max(first - med, 0.0) * 1e3:8.1f} ms   steady {med * 1e3:8.2f} ms"
+          f"   (min {best * 1e3:7.2f})", flush=True)
     return out
 
 
@@ -111,7 +115,9 @@ def bench(n: int, repeats: int, dtype, seed: int, order: str = "triangle") -> No
     _stage("region_vertex_counts", lambda: lepp.region_vertex_counts(P, X, W, labels, region), repeats, rows)
     total_first = sum(r[1] for r in rows)
     total = sum(r[2] for r in rows)
-    print(f"  {'sum of stages':<24s} compile {(total_first - total) * 1e3:8.1f} ms   steady {total * 1e3:8.2f} ms")
+    best = sum(r[3] for r in rows)
+    print(f"  {'sum of stages':<24s} compile {(total_first - total) * 1e3:8.1f} ms   steady {total * 1e3:8.2f} ms"
+          f"   (min {best * 1e3:7.2f})")
     info = []
     fr = lepp.is_frontier(labels)
     _stage("(fan_starts alone)", lambda: lepp.fan_starts(W, fr), repeats, info)
@@ -136,7 +142,8 @@ def main() -> None:
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
     print(f"jax {jax.__version__}, backend {jax.default_backend()}, {jax.device_count()} device(s), "
-          f"x64 {'on' if args.dtype == 'float64' else 'off'}, repeats {args.repeats}")
+          f"{os.cpu_count()} cpus, x64 {'on' if args.dtype == 'float64' else 'off'}, repeats {args.repeats}, "
+          f"load average {os.getloadavg()[0]:.2f}")
     for n in args.sizes:
         bench(int(n), max(args.repeats, 5), getattr(np, args.dtype), args.seed, args.order)
 

@@ -21,15 +21,7 @@ import numpy as np
 import triangle as tr
 
 import lepp
-
-
-def _median_time(fn, repeats):
-    ts = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts), out
+from _timing import measure, once
 
 
 def main() -> None:
@@ -50,11 +42,10 @@ def main() -> None:
         out = tr.triangulate({"vertices": pts}, "n")
         t_tri = time.perf_counter() - t0
         tris, nb = out["triangles"], out["neighbors"]
-        t_sort, tri = _median_time(lambda: lepp.Triangulation.from_arrays(pts, tris), args.repeats)
-        t_nb, _ = _median_time(lambda: lepp.Triangulation.from_arrays(pts, tris, nb), args.repeats)
-        t0 = time.perf_counter()
-        lepp.mesh(tri, repair=args.repair)
-        t_first = time.perf_counter() - t0
+        t_sort = measure(lambda: lepp.Triangulation.from_arrays(pts, tris), args.repeats, warm=False).median
+        t_nb = measure(lambda: lepp.Triangulation.from_arrays(pts, tris, nb), args.repeats, warm=False).median
+        tri = lepp.Triangulation.from_arrays(pts, tris)
+        t_first = once(lambda: lepp.mesh(tri, repair=args.repair))[0]
         phases = {"labels_regions": [], "repair": [], "boundary": [], "total": []}
         for _ in range(args.repeats):
             t0 = time.perf_counter()

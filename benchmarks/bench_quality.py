@@ -6,7 +6,6 @@ calls separately. Usage: `python benchmarks/bench_quality.py [num_points]`
 """
 
 import sys
-import time
 
 import matplotlib
 
@@ -16,18 +15,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import lepp  # noqa: E402
+from _timing import measure  # noqa: E402
 
 
 def timed(fn, repeats=5):
-    t = time.perf_counter()
-    fn()
-    first = time.perf_counter() - t
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return first, float(np.median(times))
+    t = measure(fn, repeats)
+    return t.first, t.median
 
 
 def main():

@@ -20,22 +20,14 @@ NumPy arrays on the host, so the times include the device-to-host transfers.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import lepp
+from _timing import measure
 
 
 def timed(f, repeats: int) -> tuple[float, float]:
-    t0 = time.perf_counter()
-    f()
-    first = time.perf_counter() - t0
-    runs = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        f()
-        runs.append(time.perf_counter() - t0)
-    return first, statistics.median(runs)
+    t = measure(f, repeats)
+    return t.first, t.median
 
 
 def main(argv=None) -> None:
