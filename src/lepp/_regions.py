@@ -38,26 +38,34 @@ class Regions:
     error: jax.Array
 
 
-@jax.jit
 def region_parents(longest: jax.Array, twins: jax.Array) -> jax.Array:
     """Parent of every triangle: the neighbour across its longest edge.
 
     **Arguments:** `longest` `(T,)` int32; `twins` `(3T,)` int32 (sentinel `3T`).
 
     **Returns:** `(T,)` int32; a root (terminal pair's smaller triangle, or a
-    triangle whose longest edge is on the boundary) is its own parent. Jittable.
+    triangle whose longest edge is on the boundary) is its own parent.
+    Jittable; called outside jit it runs two jitted stages (2.7x faster on
+    XLA:CPU than one jit, where the pair test re-reads the gathered
+    neighbours inside one loop; docs/performance.md).
     """
+    return _resolve_terminal_pairs(_across_longest(longest, twins))
+
+
+@jax.jit
+def _across_longest(longest, twins):
+    """The neighbour across every triangle's longest edge, itself on the boundary."""
     T = longest.shape[0]
     t = jnp.arange(T, dtype=jnp.int32)
     tw = twins[3 * t + longest]
-    boundary = tw >= 3 * T
-    g = jnp.where(boundary, 0, tw)
-    n = g // 3
-    # a terminal pair: the neighbour's longest edge is the shared one. Read
-    # from `longest` (an input) rather than `parent[parent]`, which would need
-    # `parent` materialised first: one loop, 2x faster
-    mutual = ~boundary & (longest[n] == g - 3 * n)
-    return jnp.where(boundary, t, jnp.where(mutual, jnp.minimum(t, n), n)).astype(jnp.int32)
+    return jnp.where(tw >= 3 * T, t, tw // 3).astype(jnp.int32)
+
+
+@jax.jit
+def _resolve_terminal_pairs(parent):
+    """Both triangles of a terminal pair (each other's parent) point to the smaller one."""
+    t = jnp.arange(parent.shape[0], dtype=jnp.int32)
+    return jnp.where(parent[parent] == t, jnp.minimum(t, parent), parent).astype(jnp.int32)
 
 
 def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regions:
