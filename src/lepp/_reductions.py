@@ -100,9 +100,10 @@ def region_vertex_counts(points, triangles, twins, labels, region):
     **Returns:** `(counts, error)`, `counts` `(T,)` int32 (capacity, slots
     `>= num_regions` zero) and `error`: `CORRUPT_TWINS` if `twins` is not an
     involution, `NOT_CONVERGED` if the duplicate search did not finish (it
-    cannot, for consistent arrays), else 0. Jittable; called
-    outside jit it runs as six separately jitted stages (faster on XLA:CPU
-    than one jit, see docs/performance.md).
+    cannot, for consistent arrays), else 0. Jittable. Called outside jit it
+    runs six separately jitted stages (faster on XLA:CPU than one jit, see
+    docs/performance.md) and compiles the fallback for overflowing candidate
+    buffers only if it is needed; traced, it picks the branch with `lax.cond`.
 
     Method. Around a vertex `v`, the corners (half-edges leaving `v`) form
     *runs*: maximal sequences of consecutive corners in one region (a barrier
@@ -122,7 +123,13 @@ def region_vertex_counts(points, triangles, twins, labels, region):
     per_vertex = _per_vertex_sums(points, triangles, code)
     candidate, counts = _run_starts(triangles, per_vertex, code, labels, region)
     listed, num = _candidate_triangles(candidate)
-    counts, error = _remove_duplicates(counts, listed, num, triangles, candidate, region)
+    g, n = _candidate_half_edges(listed, candidate)
+    if isinstance(num, jax.core.Tracer):  # traced (jit, vmap): decide on the device
+        counts, error = _remove_duplicates(counts, g, n, num, triangles, candidate, region)
+    elif int(num) <= listed.shape[0] and int(n) <= g.shape[0]:  # the usual case
+        counts, error = _remove_listed_duplicates(counts, g, n, triangles, region)
+    else:  # overflow of the candidate buffers: every half-edge (slow, compiled only when needed)
+        counts, error = _remove_all_duplicates(counts, triangles, candidate, region)
     return counts, jnp.maximum(corrupt, error)
 
 
@@ -174,25 +181,44 @@ def _candidate_triangles(candidate):
 
 
 @jax.jit
-def _remove_duplicates(counts, listed, num, triangles, candidate, region):
-    """`counts` minus the repeated `(vertex, region)` pairs among the candidates; and the error code."""
-    T = triangles.shape[0]
-    nh = 3 * T
-    origin = triangles.reshape(nh)
-    cap = listed.shape[0]
+def _candidate_half_edges(listed, candidate):
+    """The candidate half-edges of the listed triangles, `(cap,)` int32 (in range), and how many.
 
-    # the candidates' half-edges: up to 3 per listed triangle, compacted once
-    # more so that the hash rounds run on `cap` entries, not `3 cap` (2x faster)
+    Up to 3 per listed triangle, compacted once more so that the hash rounds
+    run on `cap` entries, not `3 cap` (2x faster at 1e6 points).
+    """
+    nh = candidate.shape[0]
+    cap = listed.shape[0]
     g = (3 * listed[:, None] + jnp.arange(3, dtype=jnp.int32)).reshape(3 * cap)
     at, n = _compact(candidate.at[g].get(mode="fill", fill_value=False), cap)
-    g = jnp.minimum(g.at[at].get(mode="fill", fill_value=0), nh - 1)
-    dups, error = jax.lax.cond(
-        (num <= cap) & (n <= cap),
-        lambda: _duplicate_pairs(g, jnp.arange(cap) < n, origin, region),
-        # fallback for unusual inputs (never taken at 1e6 uniform points)
-        lambda: _duplicate_pairs(jnp.arange(nh, dtype=jnp.int32), candidate, origin, region),
-    )
+    return jnp.minimum(g.at[at].get(mode="fill", fill_value=0), nh - 1), n
+
+
+@jax.jit
+def _remove_listed_duplicates(counts, g, n, triangles, region):
+    """`counts` minus the repeated `(vertex, region)` pairs among `g[:n]`; and the error code."""
+    live = jnp.arange(g.shape[0], dtype=jnp.int32) < n
+    dups, error = _duplicate_pairs(g, live, triangles.reshape(-1), region)
     return counts - dups, error
+
+
+@jax.jit
+def _remove_all_duplicates(counts, triangles, candidate, region):
+    """`counts` minus the repeated pairs among all candidates (fallback when the buffers overflow)."""
+    h = jnp.arange(candidate.shape[0], dtype=jnp.int32)
+    dups, error = _duplicate_pairs(h, candidate, triangles.reshape(-1), region)
+    return counts - dups, error
+
+
+@jax.jit
+def _remove_duplicates(counts, g, n, num, triangles, candidate, region):
+    """Either removal, chosen on the device (`lax.cond`): for traced calls."""
+    ok = (num <= _candidate_capacity(triangles.shape[0])) & (n <= g.shape[0])
+    return jax.lax.cond(
+        ok,
+        lambda: _remove_listed_duplicates(counts, g, n, triangles, region),
+        lambda: _remove_all_duplicates(counts, triangles, candidate, region),
+    )
 
 
 def _candidate_capacity(T: int) -> int:
