@@ -4,7 +4,7 @@ Usage:
 
     .venv/bin/python benchmarks/bench_kernels.py [--sizes 1e4 1e5 1e6] [--repeats 7]
                                                  [--dtype float32|float64] [--seed 0]
-                                                 [--order triangle|morton|random]
+                                                 [--order triangle|morton|random] [--src DIR]
 
 For each size `n` (uniform points in the unit square) it prints:
 
@@ -36,13 +36,13 @@ import os
 import statistics
 import time
 
+import sys
+
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-import lepp
-from lepp import _triangulation as _tri
-from lepp._triangulation import Triangulation
+lepp = None  # imported in main(), after --src is applied
 
 
 def _times(f, repeats):
@@ -77,14 +77,19 @@ def bench(n: int, repeats: int, dtype, seed: int, order: str = "triangle") -> No
         [_timed(lambda: tr.triangulate({"vertices": p64}, "n")) for _ in range(host_rep)]
     )
     out = tr.triangulate({"vertices": p64}, "n")
+    Triangulation = lepp.Triangulation
+    _tri = sys.modules["lepp._triangulation"]
 
     def prep():
         q = _tri._as_points(pts)
         _tri._check_point_set(q)
         return Triangulation.from_arrays(q, out["triangles"], out["neighbors"], check_overlap=False)
 
-    t_prep = statistics.median([_timed(prep) for _ in range(host_rep)])
     t_all = statistics.median([_timed(lambda: Triangulation.from_points(pts)) for _ in range(host_rep)])
+    if hasattr(_tri, "_check_point_set"):
+        t_prep = statistics.median([_timed(prep) for _ in range(host_rep)])
+    else:  # an older source tree (--src): everything from_points does besides Triangle
+        t_prep = t_all - t_tri
     tri = Triangulation.from_points(pts)
     T = tri.num_triangles
     print(f"n = {n:d} points, T = {T:d} triangles, dtype {np.dtype(dtype).name}, order {order}")
@@ -138,9 +143,18 @@ def main() -> None:
     ap.add_argument("--dtype", choices=["float32", "float64"], default="float32")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--order", choices=["triangle", "morton", "random"], default="triangle")
+    ap.add_argument("--src", help="import lepp from this source folder instead (e.g. an older "
+                    "commit unpacked with `git archive`), to compare on the same machine state")
     args = ap.parse_args()
+    global lepp
+    if args.src:
+        sys.path.insert(0, os.path.abspath(args.src))
+    import lepp as _lepp
+
+    lepp = _lepp
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
+    print(f"lepp from {os.path.dirname(lepp.__file__)}")
     print(f"jax {jax.__version__}, backend {jax.default_backend()}, {jax.device_count()} device(s), "
           f"{os.cpu_count()} cpus, x64 {'on' if args.dtype == 'float64' else 'off'}, repeats {args.repeats}, "
           f"load average {os.getloadavg()[0]:.2f}")
