@@ -13,6 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._boundary import walk_polygons, walk_successors
+from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
 from ._repair import Criterion, find_barriers, find_pinches, repair_barriers, separate, tree_roots
@@ -211,7 +212,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         # barrier edges without tips first; pinches can be found once none is left
         bar = find_barriers(twins_np, final, poly, among) if repair != "none" else np.zeros(0, np.int64)
         if bar.size:
-            ends = [{int(origin[g]), int(origin[g - g % 3 + (g + 1) % 3])} for g in bar]
+            ends = [{int(origin[g]), int(origin[next_half_edge(g)])} for g in bar]
             pairs = [(int(g // 3), int(twins_np[g] // 3), e) for g, e in zip(bar, ends)]
         else:
             final_j = jnp.asarray(final)

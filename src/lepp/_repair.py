@@ -40,18 +40,12 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._fans import next_half_edge
+
 
 __all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas"]
 
 Criterion = Literal["max-area", "middle", "none"]
-
-
-def _next(h):
-    return h - h % 3 + (h + 1) % 3
-
-
-def _prev(h):
-    return h - h % 3 + (h + 2) % 3
 
 
 @jax.jit
@@ -168,7 +162,7 @@ def tip_fans(twins: np.ndarray, parent: np.ndarray, barrier: np.ndarray) -> TipF
     x = barrier.copy()
     active = np.ones(K, dtype=bool)
     while True:
-        x = np.where(active, _next(twins[np.where(active, x, 0)]), -1)
+        x = np.where(active, next_half_edge(twins[np.where(active, x, 0)]), -1)
         active &= x != barrier
         if not active.any():
             break
@@ -273,7 +267,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, tri_area,
         # a cut edge resolves its tip, and the tip at its far end if any
         resolved = np.zeros(len(points), dtype=bool)
         resolved[origin[he]] = True
-        resolved[origin[_next(he)]] = True
+        resolved[origin[next_half_edge(he)]] = True
         open_ &= ~resolved[tips]
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
@@ -302,7 +296,7 @@ def find_pinches(triangles, twins, frontier, group, succ, num_points: int, among
     fans = np.bincount(origin[fr], minlength=num_points)
     bnd = fr[twins[fr] >= nh]
     b_in = np.full(num_points, -1, dtype=np.int64)
-    b_in[origin[_next(bnd)]] = bnd
+    b_in[origin[next_half_edge(bnd)]] = bnd
     on_boundary = b_in >= 0
 
     def clockwise(g):
