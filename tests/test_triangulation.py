@@ -101,6 +101,26 @@ def test_from_arrays_with_and_without_neighbors(source):
     assert a.valid.all() and not a.constrained.any()
 
 
+def test_build_twins_packed_sort_and_argsort_fallback_agree():
+    """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack)."""
+    from lepp._triangulation import build_twins, twins_from_neighbors
+
+    import triangle as tr
+
+    pts = np.random.default_rng(5).random((400, 2))
+    out = tr.triangulate({"vertices": pts}, "nQ")
+    tris = lepp.Triangulation.from_arrays(pts, out["triangles"]).triangles
+    flipped = np.zeros(tris.shape[0], dtype=bool)
+    expected = twins_from_neighbors(tris, out["neighbors"], flipped)
+    np.testing.assert_array_equal(build_twins(tris, len(pts)), expected)  # packed
+    np.testing.assert_array_equal(build_twins(tris, 1 << 28), expected)  # 2 x 28 key bits: argsort
+    bad = tris.copy()
+    bad[0, 1], bad[0, 2] = bad[0, 2], bad[0, 1]  # one triangle turned clockwise
+    for V in (len(pts), 1 << 28):
+        with pytest.raises(ValueError, match="same direction"):
+            build_twins(bad, V)
+
+
 def test_from_arrays_flips_clockwise_triangles():
     pts, tris = tg.delaunay(np.random.default_rng(5).random((80, 2)))
     rng = np.random.default_rng(6)

@@ -17,6 +17,8 @@ from typing import Literal
 import jax
 import numpy as np
 
+from ._fans import next_half_edge, prev_half_edge
+
 __all__ = ["Triangulation"]
 
 
@@ -113,12 +115,21 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
 
 def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Twice the signed area of every triangle, float64 (host)."""
-    # gathering x and y separately with `take` is ~4x faster than pts[tris]
+    # x and y gathered apart with `take` (~4x faster than pts[tris]), then
+    # in-place arithmetic: half the time of the expression with temporaries
     x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
     y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
-    i, j, k = (np.ascontiguousarray(tris[:, c]) for c in range(3))
-    xa, ya = x.take(i), y.take(i)
-    return (x.take(j) - xa) * (y.take(k) - ya) - (y.take(j) - ya) * (x.take(k) - xa)
+    i, j, k = (tris[:, c].astype(np.intp) for c in range(3))
+    xa, xb, xc = x.take(i), x.take(j), x.take(k)
+    ya, yb, yc = y.take(i), y.take(j), y.take(k)
+    xb -= xa
+    xc -= xa
+    yb -= ya
+    yc -= ya
+    xb *= yc
+    yb *= xc
+    xb -= yb
+    return xb
 
 
 def _as_triangles(triangles, num_points: int) -> np.ndarray:
@@ -169,7 +180,41 @@ def _orient_ccw(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 def _half_edge_endpoints(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Origins and targets of all half-edges, shape (3T,), in half-edge order."""
-    return tris.reshape(-1), np.roll(tris, -1, axis=1).reshape(-1)
+    nxt = np.empty_like(tris)
+    nxt[:, :2], nxt[:, 2] = tris[:, 1:], tris[:, 0]
+    return tris.reshape(-1), nxt.reshape(-1)
+
+
+def _sorted_edge_keys(a: np.ndarray, b: np.ndarray, num_points: int):
+    """Sort half-edges `a -> b` by undirected edge key `min * V + max`.
+
+    **Returns:** `(key, order, forward)`: the sorted `(3T,)` keys, the
+    half-edge at each sorted position, and whether it runs from the smaller to
+    the larger vertex id (bool).
+
+    When key, direction bit and half-edge id fit together in 64 bits (V up to
+    about 1.4e6 at T = 2V), they are packed into one uint64 and sorted with
+    `np.sort`, which NumPy vectorises (AVX-512/AVX2 where present): ~5x faster
+    than `argsort`, and the direction needs no random gather afterwards.
+    """
+    nh = a.shape[0]
+    hb = max(int(nh - 1).bit_length(), 1)
+    key = np.minimum(a, b).astype(np.uint64)
+    key *= np.uint64(num_points)
+    key += np.maximum(a, b).astype(np.uint64)
+    if (num_points * num_points - 1).bit_length() + 1 + hb <= 64:
+        key <<= np.uint64(1)
+        key |= (a < b).view(np.uint8).astype(np.uint64)
+        key <<= np.uint64(hb)
+        key |= np.arange(nh, dtype=np.uint64)
+        key.sort()
+        order = (key & np.uint64((1 << hb) - 1)).astype(np.int64)
+        key >>= np.uint64(hb)
+        forward = (key & np.uint64(1)).astype(bool)
+        key >>= np.uint64(1)
+        return key, order, forward
+    order = np.argsort(key)  # introsort: 2x faster than stable, adjacency is all we need
+    return key[order], order, (a < b)[order]
 
 
 def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
@@ -181,12 +226,9 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
     """
     nh = 3 * tris.shape[0]
     a, b = _half_edge_endpoints(tris)
-    a = a.astype(np.int64)
-    b = b.astype(np.int64)
-    key = np.minimum(a, b) * num_points + np.maximum(a, b)
-    order = np.argsort(key)  # introsort: 2x faster than stable, adjacency is all we need
-    k = key[order]
+    k, order, forward = _sorted_edge_keys(a, b, num_points)
     same = k[1:] == k[:-1]
+    del k
     if (same[1:] & same[:-1]).any():
         i = int(np.flatnonzero(same[1:] & same[:-1])[0])
         h = int(order[i])
@@ -194,16 +236,16 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
             f"edge ({a[h]}, {b[h]}) is shared by more than two triangles "
             f"(triangles {sorted(int(order[i + d]) // 3 for d in range(3))})"
         )
-    twins = np.full(nh, nh, dtype=np.int32)
-    i = np.flatnonzero(same)
-    h1, h2 = order[i], order[i + 1]
-    bad = a[h1] == a[h2]
+    bad = same & (forward[1:] == forward[:-1])
     if bad.any():
         j = int(np.flatnonzero(bad)[0])
+        h1, h2 = int(order[j]), int(order[j + 1])
         raise ValueError(
-            f"triangles {int(h1[j]) // 3} and {int(h2[j]) // 3} share edge "
-            f"({a[h1[j]]}, {b[h1[j]]}) in the same direction: they overlap"
+            f"triangles {h1 // 3} and {h2 // 3} share edge "
+            f"({a[h1]}, {b[h1]}) in the same direction: they overlap"
         )
+    h1, h2 = order[:-1][same], order[1:][same]
+    twins = np.full(nh, nh, dtype=np.int32)
     twins[h1] = h2
     twins[h2] = h1
     return twins
@@ -298,15 +340,19 @@ def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> Non
     V = pts.shape[0]
     p = pts.astype(np.float64)
     v = tris.reshape(-1)
-    nxt = np.roll(tris, -1, axis=1).reshape(-1)
-    prv = np.roll(tris, 1, axis=1).reshape(-1)
-    uy = p[nxt, 1] - p[v, 1]
-    wy = p[prv, 1] - p[v, 1]
-    crossings = np.bincount(v[(uy <= 0) & (wy > 0)], minlength=V)
+    # corner j of every triangle: wedge from its vertex towards the next (u) and
+    # the previous (w) vertex; it crosses the ray +x iff u_y <= 0 < w_y
+    cols = [np.ascontiguousarray(tris[:, j]) for j in range(3)]
+    y = np.ascontiguousarray(p[:, 1])
+    ys = [y.take(c) for c in cols]
+    hits = [cols[j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)]
+    crossings = np.bincount(np.concatenate(hits), minlength=V)
+    del ys, hits
     boundary_he = np.flatnonzero(twins >= nh)
     on_boundary = np.zeros(V, dtype=bool)
     on_boundary[v[boundary_he]] = True
-    used = np.bincount(v, minlength=V) > 0
+    used = np.zeros(V, dtype=bool)
+    used[v] = True
     bad = np.flatnonzero(used & ~on_boundary & (crossings != 1))
     if bad.size:
         k = int(bad[0])
@@ -316,9 +362,9 @@ def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> Non
         )
     corners = np.flatnonzero(on_boundary[v])
     if corners.size:
-        c = v[corners]
-        ux, uy2 = p[nxt[corners], 0] - p[c, 0], p[nxt[corners], 1] - p[c, 1]
-        wx, wy2 = p[prv[corners], 0] - p[c, 0], p[prv[corners], 1] - p[c, 1]
+        c, u, w = v[corners], v[next_half_edge(corners)], v[prev_half_edge(corners)]
+        ux, uy2 = p[u, 0] - p[c, 0], p[u, 1] - p[c, 1]
+        wx, wy2 = p[w, 0] - p[c, 0], p[w, 1] - p[c, 1]
         ang = np.arctan2(ux * wy2 - uy2 * wx, ux * wx + uy2 * wy2)
         total = np.bincount(c, weights=ang, minlength=V)
         over = np.flatnonzero(total > 2 * np.pi * (1 + 1e-9))
@@ -328,8 +374,9 @@ def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> Non
                 f"triangles overlap: their corner angles at boundary vertex {k} add up to "
                 f"{total[k] / np.pi:.3f} pi (> 2 pi)"
             )
-    _check_boundary_edges_disjoint(p, v[boundary_he], nxt[boundary_he])
-    _check_single_cover(p, tris, v[boundary_he], nxt[boundary_he], boundary_he)
+    b_end = v[next_half_edge(boundary_he)]
+    _check_boundary_edges_disjoint(p, v[boundary_he], b_end)
+    _check_single_cover(p, tris, v[boundary_he], b_end, boundary_he)
 
 
 def _check_single_cover(p, tris, a, b, he) -> None:
