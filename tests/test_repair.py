@@ -233,7 +233,7 @@ def test_repair_matches_simulation(kind, n, seed, criterion):
 def test_repair_none_cuts_nothing(kind, n, seed):
     tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
     rr = _repair.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins).astype(np.int64),
-                                 frontier, np.asarray(p.valid), parent, area, region, "none")
+                                 frontier, np.asarray(p.valid), parent, region, "none")
     assert rr.cut_half_edges.size == 0
     np.testing.assert_array_equal(rr.parent, parent)
     T = tri.num_triangles
@@ -244,7 +244,7 @@ def test_repair_barriers_rejects_unknown_criterion():
     tri, p, labels, region, parent, frontier, area = region_state(*CASES[0])
     with pytest.raises(ValueError, match="criterion"):
         _repair.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins),
-                                frontier, np.asarray(p.valid), parent, area, region, "largest")
+                                frontier, np.asarray(p.valid), parent, region, "largest")
 
 
 # --- a polygon touching itself at a vertex without a barrier edge (a pinch) ---------

@@ -17,7 +17,7 @@ from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
 from ._repair import Criterion, find_barriers, find_pinches, repair_barriers, separate, tree_roots
-from ._triangulation import Triangulation, _signed_double_areas, fine_bucket_size
+from ._triangulation import Triangulation, fine_bucket_size
 
 __all__ = ["PolygonMesh", "mesh", "MeshError"]
 
@@ -189,8 +189,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     twins_np = np.asarray(tri.twins)
     nh = twins_np.shape[0]
     frontier = np.asarray(is_frontier(labels_np)) & np.repeat(valid_np, 3)
-    area = _signed_double_areas(points_np, tris_np) / 2
-    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, area, region_np, repair)
+    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair)
     parent_np = rr.parent
     final = frontier.copy()
 
@@ -225,7 +224,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
             if not pairs:
                 break
         t1 = time.perf_counter()
-        cuts = separate(pairs, tris_np, twins_np, parent_np, area, poly)
+        cuts = separate(pairs, points_np, tris_np, twins_np, parent_np, poly)
         mark(cuts)
         rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
         touched = region_np[np.array([t for x, y, _ in pairs for t in (x, y)])]

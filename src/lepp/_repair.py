@@ -41,6 +41,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._fans import next_half_edge
+from ._triangulation import _signed_double_areas
 
 
 __all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas"]
@@ -127,8 +128,16 @@ def subtree_areas(parent: np.ndarray, weight: np.ndarray) -> np.ndarray:
     return sub
 
 
-def _subtree_areas_of_regions(parent, weight, region, seeds) -> np.ndarray:
-    """`subtree_areas` restricted to the regions of the `seeds` triangles; 0 elsewhere."""
+def triangle_areas_of(points, triangles, idx) -> np.ndarray:
+    """Area of the triangles `idx` only, `(len(idx),)` float64 (host)."""
+    return _signed_double_areas(points, triangles[idx]) / 2
+
+
+def _subtree_areas_of_regions(parent, points, triangles, region, seeds) -> np.ndarray:
+    """Subtree areas (`subtree_areas`) in the regions of the `seeds` triangles; 0 elsewhere.
+
+    Triangle areas are computed for those regions only.
+    """
     T = parent.shape[0]
     wanted = np.zeros(T + 1, dtype=bool)
     wanted[region[seeds]] = True
@@ -136,7 +145,7 @@ def _subtree_areas_of_regions(parent, weight, region, seeds) -> np.ndarray:
     local = np.full(T, -1, dtype=np.int64)
     local[sel] = np.arange(sel.size)
     sub = np.zeros(T, dtype=np.float64)
-    sub[sel] = subtree_areas(local[parent[sel]], weight[sel])
+    sub[sel] = subtree_areas(local[parent[sel]], triangle_areas_of(points, triangles, sel))
     return sub
 
 
@@ -222,16 +231,15 @@ class RepairResult:
     barrier: np.ndarray
 
 
-def repair_barriers(points, triangles, twins, frontier, valid, parent, tri_area, region,
+def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
                     criterion: Criterion = "max-area") -> RepairResult:
     """Split every polygon with barrier-edge tips until none remains.
 
     **Arguments:** NumPy arrays: `points` `(V, 2)`, `triangles` `(T, 3)`, `twins` `(3T,)` (real
     twins), `frontier` `(3T,)` bool, `valid` `(T,)` bool, `parent` `(T,)` tree
-    links from `region_parents`, `tri_area` `(T,)` float triangle areas,
-    `region` `(T,)` region ids; `criterion` as in the module docs (`"none"`
-    finds tips and cuts nothing). Subtree areas are computed only for the
-    regions that hold tips.
+    links from `region_parents`, `region` `(T,)` region ids; `criterion` as
+    in the module docs (`"none"` finds tips and cuts nothing). Triangle and
+    subtree areas are computed only for the regions that hold tips.
     """
     if criterion not in ("max-area", "middle", "none"):
         raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
@@ -240,7 +248,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, tri_area,
     if criterion == "none" or tips.size == 0:
         return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
     fans = tip_fans(twins, parent, barrier)
-    sub = _subtree_areas_of_regions(parent, tri_area, region, barrier // 3)
+    sub = _subtree_areas_of_regions(parent, points, triangles, region, barrier // 3)
     origin = triangles.reshape(-1)
     tip_tri = barrier // 3
     cuts = []
@@ -341,7 +349,7 @@ def find_barriers(twins, frontier, group, among=None) -> np.ndarray:
     return np.unique(np.minimum(fr, tw)) if among is not None else fr
 
 
-def separate(pairs, triangles, twins, parent, tri_area, group) -> np.ndarray:
+def separate(pairs, points, triangles, twins, parent, group) -> np.ndarray:
     """Cut tree links so that the two triangles of every pair end in different polygons.
 
     **Arguments:** `pairs`: list of `(x, y, avoid)`: triangles `x`, `y` of one
@@ -367,7 +375,8 @@ def separate(pairs, triangles, twins, parent, tri_area, group) -> np.ndarray:
         path = path1[: lca_i + 1] + path2[: path2.index(lca)][::-1]
         members = np.flatnonzero(group == group[x])
         local = {int(t): i for i, t in enumerate(members)}
-        sub = subtree_areas(np.array([local[int(parent[t])] for t in members]), tri_area[members])
+        sub = subtree_areas(np.array([local[int(parent[t])] for t in members]),
+                            triangle_areas_of(points, triangles, members))
         A = sub[local[path1[-1]]]
         best, best_score = None, np.inf
         for a, b in zip(path, path[1:]):
