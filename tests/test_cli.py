@@ -286,6 +286,46 @@ def test_subprocess_error(tmp_path):
     assert r.stdout == "" and os.listdir(tmp_path) == []
 
 
+def test_subprocess_background_read(tmp_path, points):
+    """Triangle files read by a forked child (threshold lowered to 0) give the same mesh and errors."""
+    pts, tris = delaunay(points)
+    flipped = random_flips(pts, tris, np.random.default_rng(1), 40)
+    write_node(tmp_path / "t.node", pts)
+    write_ele(tmp_path / "t.ele", flipped)
+    write_node(tmp_path / "bad.node", pts)
+    write_ele(tmp_path / "bad.ele", np.concatenate([flipped, flipped[:1]]))  # one triangle twice
+    env = {**os.environ, "LEPP_BACKGROUND_READ_MIN": "0"}
+    cmd = _lepp_command() + ["mesh", "-q"]
+    r = subprocess.run(cmd + [str(tmp_path / "t.node"), "-o", str(tmp_path / "t.off")],
+                       env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert same_polygons(tmp_path / "t.off", lepp.mesh(lepp.Triangulation.from_arrays(pts, flipped)))
+    r = subprocess.run(cmd + [str(tmp_path / "bad.node"), "-o", str(tmp_path / "bad.off")],
+                       env=env, capture_output=True, text=True)
+    with pytest.raises(ValueError) as e:
+        lepp.Triangulation.from_arrays(pts, np.concatenate([flipped, flipped[:1]]))
+    assert r.returncode == 2 and r.stdout == "" and not (tmp_path / "bad.off").exists()
+    assert r.stderr == f"lepp: error: {' '.join(str(e.value).split())}\n"
+
+
+def test_background_read_header_and_fallback(tmp_path, points):
+    """In this process (JAX already running) the files are read here; headers parse with comments."""
+    from lepp._background_read import _header, read_triangle_files
+
+    pts, tris = delaunay(points)
+    write_node(tmp_path / "t.node", pts)
+    write_ele(tmp_path / "t.ele", tris)
+    (tmp_path / "c.node").write_text("# a comment\n  # another\n 7 2 0 1 # trailing\n1 0 0 0\n")
+    assert _header(str(tmp_path / "c.node"), 4) == [7, 2, 0, 1]
+    assert _header(str(tmp_path / "t.ele"), 3) == [len(tris), 3, 0]
+    assert _header(str(tmp_path / "missing.ele"), 3) is None
+    called = []
+    tri = read_triangle_files(str(tmp_path / "t.node"), str(tmp_path / "t.ele"), lambda T, V: called.append(1))
+    expected = lepp.Triangulation.from_triangle_files(tmp_path / "t.node")
+    assert np.array_equal(tri.twins, expected.twins) and np.array_equal(tri.triangles, expected.triangles)
+    assert called == []  # no child here, so no warm-up either
+
+
 def test_demo(tmp_path, capsys):
     import importlib.util
 

@@ -191,8 +191,12 @@ def check_input(args: argparse.Namespace) -> None:
         raise CLIError("give either INPUT or --random N (not both)")
 
 
-def load_input(args: argparse.Namespace):
-    """The input of `add_input_arguments`: `(Triangulation or (V, 2) points, source dict)`."""
+def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | None = None):
+    """The input of `add_input_arguments`: `(Triangulation or (V, 2) points, source dict)`.
+
+    `warm_up(T, V)`, if given, runs while large Triangle `.node`/`.ele` files
+    are read by a child process (`lepp._background_read`); it may not run.
+    """
     import numpy as np
 
     check_input(args)
@@ -211,13 +215,13 @@ def load_input(args: argparse.Namespace):
     if path.lower().endswith(".node"):
         ele = path[: -len(".node")] + ".ele"
         if os.path.exists(ele):
-            from ._triangulation import Triangulation
+            from ._background_read import read_triangle_files
 
             if not os.path.exists(path):
                 raise CLIError(f"cannot read {path}: No such file or directory")
             # A .neigh beside them is not read: building the twins by sorting
             # edge keys gives the same arrays and is faster than parsing it.
-            return Triangulation.from_triangle_files(path, ele=ele), {
+            return read_triangle_files(path, ele, warm_up), {
                 "input": path, "triangulation": os.path.basename(ele)}
     return read_points(path), {"input": path, "triangulation": args.triangulator}
 
@@ -280,6 +284,25 @@ def _mesh_arguments(p: argparse.ArgumentParser) -> None:
     add_domain_arguments(p)
 
 
+def _mesh_warm_up(repair: str) -> Callable[[int, int], None]:
+    """`work(T, V)`: trace and load (or compile) `lepp.mesh`'s kernels for the shapes `mesh` will pad to.
+
+    Runs `mesh` on a small Delaunay triangulation padded to those shapes; the
+    few stages whose shapes depend on the data itself load later, when used.
+    """
+
+    def work(T: int, V: int) -> None:
+        import numpy as np
+
+        from ._mesh import mesh
+        from ._triangulation import Triangulation, fine_bucket_size
+
+        small = Triangulation.from_points(np.random.default_rng(0).random((400, 2)))
+        mesh(small.pad(fine_bucket_size(T), fine_bucket_size(V)), repair=repair, pad=False)
+
+    return work
+
+
 @command("mesh", help="polygon mesh of terminal-edge regions (OFF)", arguments=_mesh_arguments)
 def mesh_command(args: argparse.Namespace, ui: UI) -> int:
     check_input(args)
@@ -291,7 +314,7 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
     from ._triangulation import Triangulation
 
     with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
-        data, source = load_input(args)
+        data, source = load_input(args, warm_up=_mesh_warm_up(args.repair))
     if not isinstance(data, Triangulation):
         with ui.phase("triangulating"):
             data = Triangulation.from_points(data, method=args.triangulator)
