@@ -311,3 +311,44 @@ def test_single_triangle(repair):
     m = lepp.mesh(tg.padded(tri), repair=repair)
     assert m.num_polygons == 1 and m.num_tips == 0
     assert not ref.polygon_mesh_violations(m, tri.points, tri.triangles, repaired=True)
+
+
+# --- the host tree walk against the jittable list-ranking kernel, and corrupt input ----------
+
+
+@pytest.mark.parametrize("repair", REPAIRS)
+@pytest.mark.parametrize("kind,n", [("uniform", 400), ("clustered", 400), ("flipped", 400), ("hex", 225),
+                                    ("ear", 100), ("constrained", 400), ("uniform", 3000)])
+def test_tree_walk_equals_the_jittable_polygon_walk(kind, n, repair):
+    """`mesh` walks the triangle trees; `polygon_walk` ranks walk successors: the same CSR arrays."""
+    import jax.numpy as jnp
+
+    m = polygons(kind, n, repair)
+    p = m.triangulation  # padded to a power of two, as `mesh` ran it
+    T = p.num_triangles
+    w = lepp.polygon_walk(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(m.frontier),
+                          jnp.asarray(np.where(np.asarray(p.valid), m.polygon_of_triangle, T).astype(np.int32)))
+    assert int(w.error) == 0
+    N = int(w.size)
+    np.testing.assert_array_equal(np.asarray(w.offsets)[: m.num_polygons + 1], m.offsets)
+    np.testing.assert_array_equal(np.asarray(w.vertices)[:N], m.vertices)
+    np.testing.assert_array_equal(np.asarray(w.half_edges)[:N], m.half_edges)
+
+
+def test_corrupt_twins_raise_mesh_error():
+    """A frontier half-edge whose twin points at another triangle's longest edge: that triangle gets two parents."""
+    import dataclasses
+
+    import jax.numpy as jnp
+
+    tri = tg.padded(case("uniform", 400))
+    T = int(np.asarray(tri.valid).sum())
+    longest = np.asarray(lepp.longest_edges(jnp.asarray(tri.points), jnp.asarray(tri.triangles)))
+    labels = np.asarray(lepp.edge_labels(jnp.asarray(longest), jnp.asarray(tri.twins)))
+    tw = np.asarray(tri.twins).copy()
+    parent = np.asarray(lepp.region_parents(jnp.asarray(longest), jnp.asarray(tri.twins)))
+    t = next(t for t in range(T) if labels[3 * t + (longest[t] + 1) % 3] == 0)
+    c = next(c for c in range(T) if parent[c] != c and c != t and parent[c] != t)
+    tw[3 * t + (longest[t] + 1) % 3] = 3 * c + longest[c]
+    with pytest.raises(lepp.MeshError):
+        lepp.mesh(dataclasses.replace(tri, twins=tw))

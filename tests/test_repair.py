@@ -86,6 +86,41 @@ def test_find_tips_matches_reference(kind, n, seed):
         assert tw[h] is not None and region[h // 3] == region[tw[h] // 3]
 
 
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
+    """Barrier half-edges, run counts and pinch candidates against plain loops; `tips_at` equals `find_tips`."""
+    tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
+    T, V = tri.num_triangles, tri.num_points
+    tris = np.asarray(tri.triangles)
+    tw = ref.twins(tris)
+    barrier, runs = _repair.repair_candidates(jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins),
+                                              jnp.asarray(frontier), jnp.asarray(region))
+    barrier, runs = np.asarray(barrier), np.asarray(runs)
+    expect = [h for h in range(3 * T) if frontier[h] and tw[h] is not None and region[h // 3] == region[tw[h] // 3]]
+    np.testing.assert_array_equal(np.flatnonzero(barrier), expect)
+    assert not barrier[3 * T:].any()
+    starts = np.zeros(V, int)
+    for h in range(3 * T):
+        if tw[h] is None or region[tw[h] // 3] != region[h // 3]:
+            starts[tris[h // 3, h % 3]] += 1
+    np.testing.assert_array_equal(runs[:V], starts)
+    # tips among the barrier half-edges' origins
+    ptw = np.asarray(p.twins)
+    tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
+    t2, b2 = _repair.find_tips(p.points, p.triangles, p.twins, frontier)
+    np.testing.assert_array_equal(tips, t2)
+    np.testing.assert_array_equal(bh, b2)
+    # every vertex where a region has two fans (two frontier out-half-edges in it) is a pinch candidate
+    fans = {}
+    for h in np.flatnonzero(frontier[: 3 * T]):
+        fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
+    twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
+    vertices, start = _repair.pinch_candidates(runs, np.flatnonzero(barrier), np.asarray(p.triangles), ptw,
+                                               np.asarray(p.valid))
+    assert set(twice) <= set(vertices.tolist())
+    np.testing.assert_array_equal(tris.reshape(-1)[start], vertices)
+
+
 # --- subtree areas and roots --------------------------------------------------
 
 

@@ -10,23 +10,27 @@ across non-frontier edges keeps the walk inside the group.
 Every group is a disk glued along a tree of triangles, so it has exactly one
 boundary cycle; the kernel reports an error code if some input breaks that.
 Each cycle is cut at its smallest half-edge id (the leader) and ranked by
-pointer jumping (Wyllie's list ranking), then scattered into CSR order.
+pointer jumping (Wyllie's list ranking), then scattered into CSR order:
+`polygon_walk`, jittable.
+
+`lepp.mesh` instead walks the trees themselves on the host (`tree_walk`):
+with subtree sizes, every frontier half-edge's place in its polygon is a sum
+along its path from the root, so no list ranking is needed. Both give the
+same CSR arrays.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 from ._fans import fan_starts, next_half_edge
 from ._pointer_jumping import max_rounds
-from ._triangulation import fine_bucket_size
+from ._trees import subtree_sums, tree_levels
 
-__all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "walk_polygons", "MULTIPLE_CYCLES"]
+__all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "tree_walk", "MULTIPLE_CYCLES"]
 
 #: Error code: some group's frontier half-edges form more than one cycle.
 MULTIPLE_CYCLES = 2
@@ -78,8 +82,8 @@ def polygon_walk(triangles: jax.Array, twins: jax.Array, frontier: jax.Array, gr
       padding half-edge).
     - `group`: `(T,)` int32 group id in `[0, T)`, or `T` for padding triangles.
 
-    **Returns:** `PolygonWalk`. Jittable. (`lepp.mesh` uses `walk_polygons`,
-    a host driver of the same kernels that first compacts the frontier.)
+    **Returns:** `PolygonWalk`. Jittable. (`lepp.mesh` uses `tree_walk`, a
+    host walk of the triangle trees that needs no list ranking.)
     """
     succ, err = walk_successors(twins, frontier)
     walk = rank_walks(triangles, succ, frontier, group)
@@ -152,54 +156,75 @@ def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group
     return dataclasses.replace(walk, error=err)
 
 
-#: Doubling rounds run on the whole compacted frontier; walks longer than
-#: 2**FIRST_ROUNDS + 1 finish on the host, over their few unfinished elements.
-FIRST_ROUNDS = 5
+def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twins: np.ndarray,
+              frontier: np.ndarray, roots: np.ndarray, valid: np.ndarray):
+    """Host driver: CSR polygons from the triangle trees, without list ranking.
 
+    Every polygon is a tree of triangles. A triangle's half-edges after its
+    parent link, `e1` then `e2`, are each a frontier half-edge or the link to
+    a child, so the polygon's boundary below triangle `t` is
+    `seq(t) = part(e1) ++ part(e2)` with `part(e) = [e]` for a frontier `e`,
+    else `seq(child)`: a subtree of `n` triangles holds `n + 1` frontier
+    half-edges. A root whose longest half-edge `L` is frontier (boundary,
+    constrained or cut) gives `[L] ++ seq(root)`; a terminal pair, root `r`
+    and partner `s`, gives `seq(r) ++ seq(s)`. The trees are walked level by
+    level from the roots (the depth is the longest Lepp, ~20 at 1e6 points):
+    down to list the levels, up for subtree sizes, down again for every
+    frontier half-edge's slot. Finally every cycle is rotated to start at its
+    smallest half-edge id, as `polygon_walk` does.
 
-@functools.partial(jax.jit, static_argnames="rounds")
-def _rank_compacted(succ, idx, count, group, rounds):
-    real = jnp.arange(idx.shape[0]) < count
-    return _rank(succ, idx, real, group, rounds)
+    **Arguments:** NumPy `links` `(T, 4)` int32 from `lepp._trees.tree_links`
+    (cuts applied with `cut_links`), `triangles` `(T, 3)`, `longest` `(T,)`,
+    `twins` `(3T,)` (real twins), `frontier` `(3T,)` bool, `roots` `(P,)`
+    sorted root triangles (polygon `i` is the tree of `roots[i]`), `valid`
+    `(T,)` bool (padding triangles are in no tree).
 
-
-_emit_jit = jax.jit(_emit)
-
-
-def walk_polygons(triangles: jax.Array, succ: jax.Array, frontier: np.ndarray, group: np.ndarray):
-    """Host driver: CSR polygons from walk successors, ranking only frontier half-edges.
-
-    The frontier half-edges (a bit under half of all) are compacted on the
-    host into a bucketed capacity; `FIRST_ROUNDS` doubling rounds on the
-    device finish every walk of up to 33 edges, and the few elements of longer
-    walks finish on the host with the same doubling, restricted to them.
-
-    **Arguments:** `triangles` `(T, 3)` int32 and `succ` `(3T,)` int32 on the
-    device; NumPy `frontier` `(3T,)` bool (no padding) and `group` `(T,)` int32.
-
-    **Returns:** `(walk, ok)`: a `PolygonWalk` (device arrays) and False if
-    some group has more than one cycle. Not jittable.
+    **Returns:** `(offsets, vertices, half_edges, polygon_of_triangle, ok)`:
+    `(P + 1,)` int64, `(N,)` int32, `(N,)` int32, `(T,)` int32 (`T` outside
+    every tree) and False if the links do not form trees that cover each
+    valid triangle once (corrupt arrays). Not jittable.
     """
-    idx = np.flatnonzero(frontier).astype(np.int32)
-    F = idx.size
-    cap = fine_bucket_size(F)
-    idx_p = np.concatenate([idx, np.zeros(cap - F, np.int32)])
-    ptr, dist, stop, g, length = _rank_compacted(succ, jnp.asarray(idx_p), F, jnp.asarray(group),
-                                                 FIRST_ROUNDS)
-    ptr_h, stop_h = np.array(ptr), np.asarray(stop)
-    pending = np.flatnonzero(~stop_h[ptr_h])
-    ok = True
-    if pending.size:
-        dist_h = np.asarray(dist).copy()
-        for _ in range(max_rounds(cap)):
-            x = ptr_h[pending]
-            nxt, add = ptr_h[x], dist_h[x]
-            ptr_h[pending] = nxt
-            dist_h[pending] += add
-            pending = pending[~stop_h[nxt]]
-            if not pending.size:
-                break
-        ok = not pending.size
-        dist = jnp.asarray(dist_h)
-    real = jnp.arange(cap) < F
-    return _emit_jit(triangles, jnp.asarray(idx_p), real, g, dist, stop, length), ok
+    T = links.shape[0]
+    P = roots.size
+    pairs = np.ascontiguousarray(links).view(np.int64)  # (T, 2): x | v << 32 for e1, e2
+    roots = roots.astype(np.int64)
+    L = 3 * roots + longest[roots]
+    own = frontier[L]
+    paired = np.flatnonzero(~own)
+    levels, seen, ok = tree_levels(pairs, np.concatenate([roots, twins[L[paired]] // 3]), T)
+    sizes, firsts = subtree_sums(levels, 1)
+    size0 = sizes[0]
+    k = size0[:P] + 2
+    k[paired] += size0[P:]
+    offsets = np.zeros(P + 1, np.int64)
+    np.cumsum(k, out=offsets[1:])
+    N = int(offsets[-1])
+    out = np.empty(N, np.int64)  # half-edge | vertex << 32
+    out[offsets[:-1][own]] = L[own] | (triangles.reshape(-1)[L[own]].astype(np.int64) << 32)
+    poly_of = np.full(T, T, np.int32)
+    # down: slot | polygon << 32 of every half-edge (frontier: written; link: the child's first)
+    low = np.int64(0xFFFFFFFF)  # also flips ~x in the low half back to the frontier half-edge id
+    sp = np.concatenate([offsets[:-1] + own, offsets[paired] + size0[:P][paired] + 1])
+    sp |= np.concatenate([np.arange(P), paired]) << 32
+    for (cur, x, link), s1 in zip(levels, firsts):
+        poly_of[cur] = sp >> 32
+        slots = np.empty((cur.size, 2), np.int64)
+        slots[:, 0] = sp
+        np.add(sp, s1 + 1, out=slots[:, 1])  # part(e1) has s1 + 1 half-edges
+        slots = slots.ravel()
+        edge = ~link
+        out[np.compress(edge, slots) & low] = np.compress(edge, x) ^ low
+        sp = np.compress(link, slots)
+    ok = ok and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
+    if ok and N:
+        # start every cycle at its smallest half-edge id
+        start, end = offsets[:-1], offsets[1:]
+        he = out.view(np.int32)[0::2]
+        lead = np.minimum.reduceat(he, start)
+        at = np.flatnonzero(he == np.repeat(lead, k)) - start
+        idx = np.arange(N, dtype=np.int64)
+        idx += np.repeat(at, k)
+        idx -= np.repeat(k, k) * (idx >= np.repeat(end, k))
+        out = out.take(idx)
+    both = out.view(np.int32).reshape(-1, 2)
+    return offsets, np.ascontiguousarray(both[:, 1]), np.ascontiguousarray(both[:, 0]), poly_of, ok

@@ -9,14 +9,17 @@ import dataclasses
 import time
 from typing import Iterator
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._boundary import walk_polygons, walk_successors
+from ._boundary import tree_walk
 from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
-from ._repair import Criterion, find_barriers, find_pinches, repair_barriers, separate, tree_roots
+from ._repair import (Criterion, find_barriers, find_pinches, pinch_candidates, repair_barriers, repair_candidates,
+                      separate, tips_at)
+from ._trees import cut_links, tree_links
 from ._triangulation import Triangulation, fine_bucket_size
 
 __all__ = ["PolygonMesh", "mesh", "MeshError"]
@@ -117,25 +120,11 @@ class PolygonMesh:
         }
 
 
-def _compact_roots(parent_root: np.ndarray, valid: np.ndarray) -> np.ndarray:
-    """Number groups by their root triangle ids: root `r` -> rank of `r` among roots."""
-    T = parent_root.shape[0]
-    is_root = (parent_root == np.arange(T)) & valid
-    rank = np.cumsum(is_root) - 1
-    return np.where(valid, rank[parent_root], T).astype(np.int32)
-
-
-def _polygon_ids(region_root, parent, region, regions_changed, valid) -> np.ndarray:
-    """Compact polygon id of every triangle: region roots, re-rooted where the repair cut links."""
-    root = region_root.astype(np.int64)
-    if regions_changed.size:
-        T = root.shape[0]
-        wanted = np.zeros(T + 1, dtype=bool)
-        wanted[regions_changed] = True
-        sel = np.flatnonzero(wanted[np.minimum(region, T)])
-        root = root.copy()
-        root[sel] = tree_roots(parent, sel)
-    return _compact_roots(root, valid)
+@jax.jit
+def _frontier(labels, valid):
+    """Frontier half-edges of the valid triangles, `(3T,)` bool (`jnp.repeat` is ~10x slower here)."""
+    T = valid.shape[0]
+    return is_frontier(labels) & jnp.broadcast_to(valid[:, None], (T, 3)).reshape(3 * T)
 
 
 def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle", pad: bool = True) -> PolygonMesh:
@@ -173,10 +162,14 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     twins = jnp.asarray(tri.twins)
     cut = jnp.asarray(tri.region_twins())
     valid_np = np.asarray(tri.valid)
+    valid = jnp.asarray(valid_np)
     longest = longest_edges(pts, tris)
     labels = edge_labels(longest, cut)
-    reg = find_regions(longest, cut, jnp.asarray(valid_np))
+    reg = find_regions(longest, cut, valid)
     parent = region_parents(longest, cut)
+    frontier_j = _frontier(labels, valid)
+    barrier_j, runs = repair_candidates(pts, tris, twins, frontier_j, reg.region)
+    links_j = tree_links(tris, twins, longest, frontier_j)
     _check(reg.error, "region pointer jumping")
     labels_np = np.asarray(labels)
     region_np = np.asarray(reg.region)
@@ -188,8 +181,10 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     tris_np = np.asarray(tri.triangles)
     twins_np = np.asarray(tri.twins)
     nh = twins_np.shape[0]
-    frontier = np.asarray(is_frontier(labels_np)) & np.repeat(valid_np, 3)
-    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair)
+    frontier = np.asarray(frontier_j)
+    bars = np.flatnonzero(np.asarray(barrier_j))
+    found = tips_at(bars, tris_np, twins_np, frontier)
+    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found)
     parent_np = rr.parent
     final = frontier.copy()
 
@@ -199,49 +194,35 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         final[tw[tw < nh]] = True
 
     mark(rr.cut_half_edges)
-    changed = [region_np[rr.barrier // 3]] if rr.cut_half_edges.size else []
-    root_np = np.asarray(reg.root)
-    poly = _polygon_ids(root_np, parent_np, region_np, np.concatenate(changed or [np.zeros(0, np.int64)]), valid_np)
+    if repair != "none":
+        # barrier edges without tips first; pinches can be found once none is left
+        origin = tris_np.reshape(-1)
+        _, start = pinch_candidates(runs, bars, tris_np, twins_np, valid_np)
+        bars = bars[bars < twins_np[bars]]
+        while True:
+            bar = find_barriers(bars, twins_np, parent_np)
+            if bar.size:
+                pairs = [(int(g // 3), int(twins_np[g] // 3), {int(origin[g]), int(origin[next_half_edge(g)])})
+                         for g in bar]
+            else:
+                pinches = find_pinches(start, twins_np, final, region_np, parent_np)
+                pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
+                if not pairs:
+                    break
+            cuts = separate(pairs, points_np, tris_np, parent_np, region_np)
+            mark(cuts)
+            rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
     times["repair"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    origin = tris_np.reshape(-1)
-    among = None  # after the first pass, look again only where cuts were made
-    while True:
-        # barrier edges without tips first; pinches can be found once none is left
-        bar = find_barriers(twins_np, final, poly, among) if repair != "none" else np.zeros(0, np.int64)
-        if bar.size:
-            ends = [{int(origin[g]), int(origin[next_half_edge(g)])} for g in bar]
-            pairs = [(int(g // 3), int(twins_np[g] // 3), e) for g, e in zip(bar, ends)]
-        else:
-            final_j = jnp.asarray(final)
-            succ, err = walk_successors(twins, final_j)
-            _check(err, "fan starts")
-            if repair == "none":
-                break
-            pinches = find_pinches(tris_np, twins_np, final, poly, np.asarray(succ), tri.num_points, among)
-            pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
-            if not pairs:
-                break
-        t1 = time.perf_counter()
-        cuts = separate(pairs, points_np, tris_np, twins_np, parent_np, poly)
-        mark(cuts)
-        rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
-        touched = region_np[np.array([t for x, y, _ in pairs for t in (x, y)])]
-        changed.append(touched)
-        poly = _polygon_ids(root_np, parent_np, region_np, np.concatenate(changed), valid_np)
-        hit = np.zeros(region_np.max(initial=0) + 2, dtype=bool)
-        hit[touched] = True
-        among = np.repeat(hit[np.minimum(region_np, hit.size - 1)], 3)
-        times["repair"] += time.perf_counter() - t1
-    walk, ok = walk_polygons(tris, succ, final, poly)
+    longest_np = np.asarray(longest)
+    links = np.array(links_j)
+    cut_links(links, twins_np, longest_np, rr.cut_half_edges)
+    roots = np.flatnonzero(valid_np & (parent_np == np.arange(parent_np.shape[0])))
+    offsets, wv, wh, poly, ok = tree_walk(links, tris_np, longest_np, twins_np, final, roots, valid_np)
     if not ok:
-        raise MeshError("boundary walk: a polygon has more than one boundary cycle (corrupt triangulation?)")
-    P = int(poly[valid_np].max() + 1) if valid_np.any() else 0
-    offsets = np.asarray(walk.offsets)[: P + 1].astype(np.int64)
-    size = int(walk.size)
-    wv = np.asarray(walk.vertices)[:size]
-    wh = np.asarray(walk.half_edges)[:size]
+        raise MeshError("boundary walk: the triangle trees do not cover every triangle once (corrupt triangulation?)")
+    P = roots.size
     times["boundary"] = time.perf_counter() - t0
 
     tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)

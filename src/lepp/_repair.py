@@ -44,7 +44,8 @@ from ._fans import next_half_edge
 from ._triangulation import _signed_double_areas
 
 
-__all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas"]
+__all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas",
+           "repair_candidates", "tips_at", "pinch_candidates"]
 
 Criterion = Literal["max-area", "middle", "none"]
 
@@ -88,6 +89,93 @@ def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarra
     tw = np.asarray(twins)
     inner = tw[barrier] < tw.shape[0]
     return tips[inner].astype(np.int32), barrier[inner]
+
+
+
+
+@jax.jit
+def repair_candidates(points, triangles, twins, frontier, region):
+    """Where the repair can have work, from the region-level frontier (before any cut).
+
+    - A *barrier half-edge* is an interior frontier half-edge (real twins:
+      a constrained edge counts) with the same region on both sides. Every
+      barrier edge of a polygon after cuts is one of them, and every tip is
+      the origin of one (`tips_at`).
+    - `runs`: the corners of a vertex that start a run (their edge is on the
+      boundary or has another region across; see `region_vertex_counts`).
+      A region owns two runs of a vertex only where it has 4 or more (3 on
+      the boundary), and a polygon touches itself at a vertex (after cuts)
+      only where its region has two fans there: such a vertex or an end of a
+      barrier edge (two parts of one region fan are separated by the cuts on
+      the tree path between them). See `pinch_candidates`.
+
+    **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles` `(T, 3)`
+    int32, `twins` `(3T,)` int32 real twins, `frontier` `(3T,)` bool (no
+    padding), `region` `(T,)` int32 (padding `T`).
+
+    **Returns:** `(barrier, runs)`: `(3T,)` bool and `(V,)` int32. Jittable.
+    """
+    V = points.shape[0]
+    T = triangles.shape[0]
+    nh = 3 * T
+    boundary = twins >= nh
+    reg_h = jnp.broadcast_to(region[:, None], (T, 3)).reshape(nh)  # (jnp.repeat is ~10x slower)
+    same = region[jnp.where(boundary, 0, twins) // 3] == reg_h
+    barrier = frontier & ~boundary & same
+    run = (reg_h < T) & (boundary | ~same)
+    runs = jax.ops.segment_sum(run.astype(jnp.int32), triangles.reshape(-1), num_segments=V)
+    return barrier, runs
+
+
+def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
+    """`find_tips` among the origins of the barrier half-edges `candidates` (`repair_candidates`).
+
+    Rotating clockwise around the origin from its barrier half-edge, a tip
+    meets no other frontier half-edge and no boundary before coming back.
+    NumPy arrays; returns `(tips, barrier)` as `find_tips`.
+    """
+    nh = twins.shape[0]
+    g = np.asarray(candidates, dtype=np.int64)
+    tip = np.zeros(g.size, dtype=bool)
+    idx, x = np.arange(g.size), g
+    while idx.size:
+        tw = twins[x]
+        inner = tw < nh
+        y = next_half_edge(np.where(inner, tw, 0))
+        back = inner & (y == g[idx])
+        tip[idx[back]] = True
+        go = inner & ~back & ~frontier[y]
+        idx, x = idx[go], y[go]
+    g = g[tip]
+    v = triangles.reshape(-1)[g]
+    order = np.argsort(v, kind="stable")
+    return v[order].astype(np.int32), g[order]
+
+
+def pinch_candidates(runs, candidates, triangles, twins, valid) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices where a polygon may touch itself after cuts, and one out-half-edge of each.
+
+    Interior vertices with 4 or more `runs`, boundary ones with 3 or more,
+    and both ends of every barrier half-edge in `candidates` (see
+    `repair_candidates`). NumPy arrays; returns `(vertices, start)`, `(n,)`
+    int64 each.
+    """
+    nh = twins.shape[0]
+    runs = np.asarray(runs)
+    origin = triangles.reshape(-1)
+    bnd = np.flatnonzero(twins >= nh)
+    bnd = bnd[valid[bnd // 3]]
+    many = runs >= 4
+    many[origin[bnd]] |= runs[origin[bnd]] >= 3
+    start = np.full(runs.shape[0], -1, dtype=np.int64)
+    if many.any():
+        hs = np.flatnonzero(many[origin])
+        hs = hs[valid[hs // 3]]
+        start[origin[hs]] = hs
+    g = np.asarray(candidates, dtype=np.int64)
+    start[origin[g]] = g
+    vertices = np.flatnonzero(start >= 0)
+    return vertices, start[vertices]
 
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -232,7 +320,7 @@ class RepairResult:
 
 
 def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
-                    criterion: Criterion = "max-area") -> RepairResult:
+                    criterion: Criterion = "max-area", *, found=None) -> RepairResult:
     """Split every polygon with barrier-edge tips until none remains.
 
     **Arguments:** NumPy arrays: `points` `(V, 2)`, `triangles` `(T, 3)`, `twins` `(3T,)` (real
@@ -240,11 +328,13 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     links from `region_parents`, `region` `(T,)` region ids; `criterion` as
     in the module docs (`"none"` finds tips and cuts nothing). Triangle and
     subtree areas are computed only for the regions that hold tips.
+    `found`: `(tips, barrier)` if already known (`find_tips`, `tips_at`).
     """
     if criterion not in ("max-area", "middle", "none"):
         raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
     parent = np.asarray(parent).astype(np.int64).copy()
-    tips, barrier = find_tips(points, triangles, twins, frontier & np.repeat(valid, 3))
+    tips, barrier = found if found is not None else find_tips(points, triangles, twins,
+                                                               frontier & np.repeat(valid, 3))
     if criterion == "none" or tips.size == 0:
         return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
     fans = tip_fans(twins, parent, barrier)
@@ -280,83 +370,117 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
 
-def find_pinches(triangles, twins, frontier, group, succ, num_points: int, among=None) -> list[tuple[int, int]]:
-    """Pairs of fans of one polygon that meet at a vertex (pinches), after barrier repair.
+def vertex_fans(start, twins, frontier) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fan starts around vertices in clockwise cyclic order.
 
-    The fans around a vertex form a cycle of frontier out-half-edges (their
-    starts): clockwise from fan start `g`, the next fan's start is
-    `succ[twin[g]]`, or, on the boundary, `succ[b]` for the boundary
-    half-edge `b` ending at the vertex. Without barrier edges, neighbouring
-    fans belong to different polygons, so only vertices with at least three
-    fans can be pinches; their cycles are scanned lane by lane.
+    **Arguments:** `start` `(n,)` one out-half-edge of each vertex, NumPy
+    `twins` `(3T,)` (real twins) and `frontier` `(3T,)` bool.
 
-    **Arguments:** NumPy `triangles` `(T, 3)`, `twins` `(3T,)`, `frontier`
-    `(3T,)` bool (no padding), `group` `(T,)` polygon ids, `succ` `(3T,)` walk
-    successors (`walk_successors`), `num_points`; `among`: optional `(3T,)`
-    bool mask restricting the search to the vertices of these half-edges.
-
-    **Returns:** list of `(h_first, h_again)` frontier half-edges leaving the
-    same vertex in the same polygon, `h_first < h_again`.
+    **Returns:** `(fans, count, boundary)`: `(n, D)` int64 frontier
+    out-half-edges of every vertex (`-1` padding), clockwise
+    (`rot^-1(h) = next(twin(h))`); on the boundary they run from the
+    counter-clockwise end to the boundary half-edge, and the cycle closes
+    across the boundary. `(n,)` their number, `(n,)` bool whether the vertex
+    is on the boundary.
     """
     nh = twins.shape[0]
-    origin = triangles.reshape(-1)
-    fr = np.flatnonzero(frontier)
-    fans = np.bincount(origin[fr], minlength=num_points)
-    bnd = fr[twins[fr] >= nh]
-    b_in = np.full(num_points, -1, dtype=np.int64)
-    b_in[origin[next_half_edge(bnd)]] = bnd
-    on_boundary = b_in >= 0
-
-    def clockwise(g):
-        tw = twins[g]
-        return succ[np.where(tw < nh, tw, b_in[origin[g]])]
-
-    v = origin[fr]
-    keep = fans[v] >= np.where(on_boundary[v], 3, 4)
-    if among is not None:
-        near = np.zeros(num_points, dtype=bool)
-        near[origin[among]] = True
-        keep &= near[v]
-    start = fr[keep]
-    cur = clockwise(start)
-    pairs = []
-    for _ in range(int(fans.max(initial=0))):
-        if not start.size:
-            break
-        same = (group[cur // 3] == group[start // 3]) & (cur < start)
-        if same.any():
-            pairs.extend(zip(cur[same].tolist(), start[same].tolist()))
-        going = cur != start
-        start, cur = start[going], clockwise(cur[going])
-    return pairs
+    n = start.size
+    start = np.asarray(start, dtype=np.int64)
+    # counter-clockwise (rot(h) = twin(prev(h))) to the end of the fan cycle, or once around
+    first = start.copy()
+    idx = np.arange(n)
+    while idx.size:
+        tw = twins[next_half_edge(next_half_edge(first[idx]))]
+        go = (tw < nh) & (tw != start[idx])
+        idx = idx[go]
+        first[idx] = tw[go]
+    fans = np.full((n, 4), -1, dtype=np.int64)
+    count = np.zeros(n, dtype=np.int64)
+    boundary = np.zeros(n, dtype=bool)
+    idx, x = np.arange(n), first
+    while idx.size:
+        f = frontier[x]
+        rows, c = idx[f], count[idx[f]]
+        if c.size and c.max() >= fans.shape[1]:
+            fans = np.concatenate([fans, np.full_like(fans, -1)], axis=1)
+        fans[rows, c] = x[f]
+        count[rows] += 1
+        tw = twins[x]
+        end = tw >= nh
+        boundary[idx[end]] = True
+        y = next_half_edge(np.where(end, 0, tw))
+        go = ~end & (y != first[idx])
+        idx, x = idx[go], y[go]
+    return fans[:, : max(int(count.max(initial=1)), 1)], count, boundary
 
 
-def find_barriers(twins, frontier, group, among=None) -> np.ndarray:
-    """Frontier half-edges with the same polygon on both sides (barrier edges), one per edge.
+def find_pinches(start, twins, frontier, region, parent) -> list[tuple[int, int]]:
+    """Pairs of fans of one polygon that meet at a vertex (pinches), once no barrier edge is left.
+
+    Without barrier edges, neighbouring fans around a vertex belong to
+    different polygons, so only interior vertices with at least four fans
+    and boundary vertices with at least three can be pinches. The fans of
+    the candidate `vertices` (`repair_candidates`) are listed clockwise by
+    `vertex_fans`; two fans can share a polygon only if they share a region,
+    and only then are their polygons (tree roots in `parent`) compared.
+
+    **Arguments:** `start` `(n,)` one out-half-edge of each candidate vertex
+    (`pinch_candidates`); NumPy `twins` `(3T,)`, `frontier` `(3T,)` bool (no padding),
+    `region` `(T,)`, `parent` `(T,)` the forest after the cuts so far.
+
+    **Returns:** list of `(h_first, h_again)` frontier half-edges leaving the
+    same vertex in the same polygon, `h_first < h_again`, ordered by their
+    clockwise distance around the vertex, then by `h_again`.
+    """
+    if not len(start):
+        return []
+    fans, c, boundary = vertex_fans(start, twins, frontier)
+    keep = c >= np.where(boundary, 3, 4)
+    fans, c = fans[keep], c[keep]
+    D = fans.shape[1]
+    ok = fans >= 0
+    reg = np.where(ok, region[np.where(ok, fans, 0) // 3], -1)
+    dup = ((reg[:, :, None] == reg[:, None, :]) & ok[:, :, None] & ~np.eye(D, dtype=bool)).any(axis=(1, 2))
+    fans, c = fans[dup], c[dup]
+    if not fans.size:
+        return []
+    ok = fans >= 0
+    root = np.full(fans.shape, -1, dtype=np.int64)
+    root[ok] = tree_roots(parent, fans[ok] // 3)
+    found = []  # (lane, h_again, h_first)
+    a = np.arange(D)
+    for lane in range(1, D):
+        other = (a[None, :] + lane) % np.maximum(c, 1)[:, None]
+        cur = np.take_along_axis(fans, other, axis=1)
+        same = ok & (lane < c[:, None]) & (np.take_along_axis(root, other, axis=1) == root) & (cur < fans)
+        found += [(lane, int(h2), int(h1)) for h1, h2 in zip(cur[same], fans[same])]
+    return [(h1, h2) for _, h2, h1 in sorted(found)]
+
+
+def find_barriers(candidates, twins, parent) -> np.ndarray:
+    """Barrier edges left after cuts: candidates with the same polygon on both sides.
 
     After tips are repaired some remain: a region can wrap around other
     regions and close on itself along a barrier edge whose two ends both lie
-    on its outer walk (no tip). `among`: optional `(3T,)` bool mask to search
-    within. `(B,)` int64.
+    on its outer walk (no tip). `candidates`: `(B,)` sorted barrier
+    half-edges of the regions (`repair_candidates`), one per edge; the
+    polygons are the trees of the forest `parent`. `(B',)` int64.
     """
-    nh = twins.shape[0]
-    fr = np.flatnonzero(frontier if among is None else frontier & among)
-    tw = twins[fr]
-    inner = tw < nh
-    fr, tw = fr[inner], tw[inner]
-    same = (group[fr // 3] == group[tw // 3]) & ((fr < tw) | (among is not None))
-    fr, tw = fr[same], tw[same]
-    return np.unique(np.minimum(fr, tw)) if among is not None else fr
+    candidates = np.asarray(candidates, dtype=np.int64)
+    if not candidates.size:
+        return candidates
+    same = tree_roots(parent, candidates // 3) == tree_roots(parent, twins[candidates] // 3)
+    return candidates[same]
 
 
-def separate(pairs, points, triangles, twins, parent, group) -> np.ndarray:
+def separate(pairs, points, triangles, parent, region) -> np.ndarray:
     """Cut tree links so that the two triangles of every pair end in different polygons.
 
     **Arguments:** `pairs`: list of `(x, y, avoid)`: triangles `x`, `y` of one
     polygon and a set of vertex ids whose incident edges must not be cut (a
     cut at the pinch vertex, or at an end of a barrier edge, would leave the
     polygon touching itself there). `parent` (the forest) is modified in
-    place; `group` is the polygon id of every triangle before these cuts.
+    place; `region` `(T,)` the region of every triangle (a polygon lies in one).
 
     On the tree path from `x` to `y`, the cut is the allowed link that best
     balances the two parts, in the spirit of the max-area criterion:
@@ -373,7 +497,8 @@ def separate(pairs, points, triangles, twins, parent, group) -> np.ndarray:
         lca_i = next(i for i, t in enumerate(path1) if t in common)
         lca = path1[lca_i]
         path = path1[: lca_i + 1] + path2[: path2.index(lca)][::-1]
-        members = np.flatnonzero(group == group[x])
+        members = np.flatnonzero(region == region[x])
+        members = members[tree_roots(parent, members) == path1[-1]]
         local = {int(t): i for i, t in enumerate(members)}
         sub = subtree_areas(np.array([local[int(parent[t])] for t in members]),
                             triangle_areas_of(points, triangles, members))
