@@ -88,14 +88,16 @@ def test_find_tips_matches_reference(kind, n, seed):
 
 @pytest.mark.parametrize("kind,n,seed", CASES)
 def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
-    """Barrier half-edges, run counts and pinch candidates against plain loops; `tips_at` equals `find_tips`."""
+    """Barrier half-edges, run starts and pinch candidates against plain loops; `tips_at` equals `find_tips`."""
     tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
     T, V = tri.num_triangles, tri.num_points
     tris = np.asarray(tri.triangles)
     tw = ref.twins(tris)
-    barrier, runs = _repair.repair_candidates(jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins),
-                                              jnp.asarray(frontier), jnp.asarray(region))
-    barrier, runs = np.asarray(barrier), np.asarray(runs)
+    barrier, run = _repair.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
+                                             jnp.asarray(region))
+    code, first = _repair.vertex_runs(jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins), run)
+    barrier, code, first = np.asarray(barrier), np.asarray(code), np.asarray(first)
+    runs = code >> 2
     expect = [h for h in range(3 * T) if frontier[h] and tw[h] is not None and region[h // 3] == region[tw[h] // 3]]
     np.testing.assert_array_equal(np.flatnonzero(barrier), expect)
     assert not barrier[3 * T:].any()
@@ -104,6 +106,12 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
         if tw[h] is None or region[tw[h] // 3] != region[h // 3]:
             starts[tris[h // 3, h % 3]] += 1
     np.testing.assert_array_equal(runs[:V], starts)
+    on_boundary = np.zeros(V, bool)
+    on_boundary[[tris[h // 3, h % 3] for h in range(3 * T) if tw[h] is None]] = True
+    np.testing.assert_array_equal(code[:V] & 1, on_boundary)
+    has = runs > 0
+    np.testing.assert_array_equal(np.asarray(p.triangles).reshape(-1)[first[has]], np.flatnonzero(has))
+    assert np.asarray(run)[first[has]].all() and (first[~has] == 3 * p.num_triangles).all()
     # tips among the barrier half-edges' origins
     ptw = np.asarray(p.twins)
     tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
@@ -115,10 +123,10 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     for h in np.flatnonzero(frontier[: 3 * T]):
         fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
     twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
-    vertices, start = _repair.pinch_candidates(runs, np.flatnonzero(barrier), np.asarray(p.triangles), ptw,
-                                               np.asarray(p.valid))
+    vertices, start, boundary = _repair.pinch_candidates(code, first, np.flatnonzero(barrier), np.asarray(p.triangles))
     assert set(twice) <= set(vertices.tolist())
-    np.testing.assert_array_equal(tris.reshape(-1)[start], vertices)
+    np.testing.assert_array_equal(np.asarray(p.triangles).reshape(-1)[start], vertices)
+    np.testing.assert_array_equal(boundary, on_boundary[vertices])
 
 
 # --- subtree areas and roots --------------------------------------------------

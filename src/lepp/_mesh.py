@@ -18,7 +18,7 @@ from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions, region_parents
 from ._repair import (Criterion, find_barriers, find_pinches, pinch_candidates, repair_barriers, repair_candidates,
-                      separate, tips_at)
+                      separate, tips_at, vertex_runs)
 from ._trees import cut_links, tree_links
 from ._triangulation import Triangulation, fine_bucket_size
 
@@ -168,8 +168,9 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     reg = find_regions(longest, cut, valid)
     parent = region_parents(longest, cut)
     frontier_j = _frontier(labels, valid)
-    barrier_j, runs = repair_candidates(pts, tris, twins, frontier_j, reg.region)
+    barrier_j, run_j = repair_candidates(tris, twins, frontier_j, reg.region)
     links_j = tree_links(tris, twins, longest, frontier_j)
+    runs_j = vertex_runs(pts, tris, twins, run_j)  # on the device while the host repairs tips
     _check(reg.error, "region pointer jumping")
     labels_np = np.asarray(labels)
     region_np = np.asarray(reg.region)
@@ -197,7 +198,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     if repair != "none":
         # barrier edges without tips first; pinches can be found once none is left
         origin = tris_np.reshape(-1)
-        _, start = pinch_candidates(runs, bars, tris_np, twins_np, valid_np)
+        _, start, on_boundary = pinch_candidates(*runs_j, bars, tris_np)
         bars = bars[bars < twins_np[bars]]
         while True:
             bar = find_barriers(bars, twins_np, parent_np)
@@ -205,7 +206,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
                 pairs = [(int(g // 3), int(twins_np[g] // 3), {int(origin[g]), int(origin[next_half_edge(g)])})
                          for g in bar]
             else:
-                pinches = find_pinches(start, twins_np, final, region_np, parent_np)
+                pinches = find_pinches(start, on_boundary, twins_np, final, region_np, parent_np)
                 pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
                 if not pairs:
                     break

@@ -45,7 +45,7 @@ from ._triangulation import _signed_double_areas
 
 
 __all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas",
-           "repair_candidates", "tips_at", "pinch_candidates"]
+           "repair_candidates", "vertex_runs", "tips_at", "pinch_candidates"]
 
 Criterion = Literal["max-area", "middle", "none"]
 
@@ -94,37 +94,52 @@ def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarra
 
 
 @jax.jit
-def repair_candidates(points, triangles, twins, frontier, region):
+def repair_candidates(triangles, twins, frontier, region):
     """Where the repair can have work, from the region-level frontier (before any cut).
 
     - A *barrier half-edge* is an interior frontier half-edge (real twins:
       a constrained edge counts) with the same region on both sides. Every
       barrier edge of a polygon after cuts is one of them, and every tip is
       the origin of one (`tips_at`).
-    - `runs`: the corners of a vertex that start a run (their edge is on the
-      boundary or has another region across; see `region_vertex_counts`).
-      A region owns two runs of a vertex only where it has 4 or more (3 on
-      the boundary), and a polygon touches itself at a vertex (after cuts)
-      only where its region has two fans there: such a vertex or an end of a
-      barrier edge (two parts of one region fan are separated by the cuts on
-      the tree path between them). See `pinch_candidates`.
+    - A *run start* is a corner (out-half-edge) whose edge is on the
+      boundary or has another region across (see `region_vertex_counts`).
+      A region owns two runs of a vertex only where it has 4 or more run
+      starts (3 on the boundary), and a polygon touches itself at a vertex
+      (after cuts) only where its region has two fans there: such a vertex
+      or an end of a barrier edge (two parts of one region fan are separated
+      by the cuts on the tree path between them). See `pinch_candidates`.
 
-    **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles` `(T, 3)`
-    int32, `twins` `(3T,)` int32 real twins, `frontier` `(3T,)` bool (no
-    padding), `region` `(T,)` int32 (padding `T`).
+    **Arguments:** `triangles` `(T, 3)` int32, `twins` `(3T,)` int32 real
+    twins, `frontier` `(3T,)` bool (no padding), `region` `(T,)` int32
+    (padding `T`).
 
-    **Returns:** `(barrier, runs)`: `(3T,)` bool and `(V,)` int32. Jittable.
+    **Returns:** `(barrier, run)`: `(3T,)` bool each. Jittable.
     """
-    V = points.shape[0]
     T = triangles.shape[0]
     nh = 3 * T
     boundary = twins >= nh
     reg_h = jnp.broadcast_to(region[:, None], (T, 3)).reshape(nh)  # (jnp.repeat is ~10x slower)
     same = region[jnp.where(boundary, 0, twins) // 3] == reg_h
-    barrier = frontier & ~boundary & same
-    run = (reg_h < T) & (boundary | ~same)
-    runs = jax.ops.segment_sum(run.astype(jnp.int32), triangles.reshape(-1), num_segments=V)
-    return barrier, runs
+    return frontier & ~boundary & same, (reg_h < T) & (boundary | ~same)
+
+
+@jax.jit
+def vertex_runs(points, triangles, twins, run):
+    """Per vertex: `4 * (run starts) + (on the boundary)` and one run-start corner.
+
+    **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles`, real
+    `twins`, `run` `(3T,)` bool from `repair_candidates`. **Returns:**
+    `(code, start)`, `(V,)` int32 each (`start` is `3T` where no corner
+    starts a run; which one otherwise is unspecified). Jittable.
+    """
+    V = points.shape[0]
+    nh = twins.shape[0]
+    origin = triangles.reshape(-1)
+    h = jnp.arange(nh, dtype=jnp.int32)
+    at = jnp.where(run, origin, V)
+    code = jax.ops.segment_sum(4 * run.astype(jnp.int32) + (run & (twins >= nh)).astype(jnp.int32), at,
+                               num_segments=V)
+    return code, jnp.full(V, nh, jnp.int32).at[at].set(h, mode="drop")
 
 
 def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
@@ -152,30 +167,21 @@ def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndar
     return v[order].astype(np.int32), g[order]
 
 
-def pinch_candidates(runs, candidates, triangles, twins, valid) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices where a polygon may touch itself after cuts, and one out-half-edge of each.
+def pinch_candidates(code, start, candidates, triangles) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices where a polygon may touch itself after cuts, one out-half-edge of each, and where they lie.
 
-    Interior vertices with 4 or more `runs`, boundary ones with 3 or more,
-    and both ends of every barrier half-edge in `candidates` (see
-    `repair_candidates`). NumPy arrays; returns `(vertices, start)`, `(n,)`
-    int64 each.
+    Interior vertices with 4 or more run starts, boundary ones with 3 or
+    more (`vertex_runs`), and both ends of every barrier half-edge in
+    `candidates` (see `repair_candidates`). NumPy arrays; returns
+    `(vertices, start, boundary)`, `(n,)` each.
     """
-    nh = twins.shape[0]
-    runs = np.asarray(runs)
-    origin = triangles.reshape(-1)
-    bnd = np.flatnonzero(twins >= nh)
-    bnd = bnd[valid[bnd // 3]]
-    many = runs >= 4
-    many[origin[bnd]] |= runs[origin[bnd]] >= 3
-    start = np.full(runs.shape[0], -1, dtype=np.int64)
-    if many.any():
-        hs = np.flatnonzero(many[origin])
-        hs = hs[valid[hs // 3]]
-        start[origin[hs]] = hs
+    code = np.asarray(code)
+    runs, boundary = code >> 2, (code & 1) > 0
+    start = np.where((runs >= 4) | (boundary & (runs >= 3)), np.asarray(start), -1).astype(np.int64)
     g = np.asarray(candidates, dtype=np.int64)
-    start[origin[g]] = g
+    start[triangles.reshape(-1)[g]] = g
     vertices = np.flatnonzero(start >= 0)
-    return vertices, start[vertices]
+    return vertices, start[vertices], boundary[vertices]
 
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -370,11 +376,13 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
 
-def vertex_fans(start, twins, frontier) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def vertex_fans(start, on_boundary, twins, frontier) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Fan starts around vertices in clockwise cyclic order.
 
-    **Arguments:** `start` `(n,)` one out-half-edge of each vertex, NumPy
-    `twins` `(3T,)` (real twins) and `frontier` `(3T,)` bool.
+    **Arguments:** `start` `(n,)` one out-half-edge of each vertex,
+    `on_boundary` `(n,)` bool (only these rotate to the end of their fan
+    cycle first), NumPy `twins` `(3T,)` (real twins) and `frontier` `(3T,)`
+    bool.
 
     **Returns:** `(fans, count, boundary)`: `(n, D)` int64 frontier
     out-half-edges of every vertex (`-1` padding), clockwise
@@ -388,7 +396,7 @@ def vertex_fans(start, twins, frontier) -> tuple[np.ndarray, np.ndarray, np.ndar
     start = np.asarray(start, dtype=np.int64)
     # counter-clockwise (rot(h) = twin(prev(h))) to the end of the fan cycle, or once around
     first = start.copy()
-    idx = np.arange(n)
+    idx = np.flatnonzero(on_boundary)
     while idx.size:
         tw = twins[next_half_edge(next_half_edge(first[idx]))]
         go = (tw < nh) & (tw != start[idx])
@@ -414,7 +422,7 @@ def vertex_fans(start, twins, frontier) -> tuple[np.ndarray, np.ndarray, np.ndar
     return fans[:, : max(int(count.max(initial=1)), 1)], count, boundary
 
 
-def find_pinches(start, twins, frontier, region, parent) -> list[tuple[int, int]]:
+def find_pinches(start, on_boundary, twins, frontier, region, parent) -> list[tuple[int, int]]:
     """Pairs of fans of one polygon that meet at a vertex (pinches), once no barrier edge is left.
 
     Without barrier edges, neighbouring fans around a vertex belong to
@@ -425,7 +433,7 @@ def find_pinches(start, twins, frontier, region, parent) -> list[tuple[int, int]
     and only then are their polygons (tree roots in `parent`) compared.
 
     **Arguments:** `start` `(n,)` one out-half-edge of each candidate vertex
-    (`pinch_candidates`); NumPy `twins` `(3T,)`, `frontier` `(3T,)` bool (no padding),
+    and `on_boundary` `(n,)` (`pinch_candidates`); NumPy `twins` `(3T,)`, `frontier` `(3T,)` bool (no padding),
     `region` `(T,)`, `parent` `(T,)` the forest after the cuts so far.
 
     **Returns:** list of `(h_first, h_again)` frontier half-edges leaving the
@@ -434,7 +442,7 @@ def find_pinches(start, twins, frontier, region, parent) -> list[tuple[int, int]
     """
     if not len(start):
         return []
-    fans, c, boundary = vertex_fans(start, twins, frontier)
+    fans, c, boundary = vertex_fans(start, on_boundary, twins, frontier)
     keep = c >= np.where(boundary, 3, 4)
     fans, c = fans[keep], c[keep]
     D = fans.shape[1]
