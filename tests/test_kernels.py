@@ -47,7 +47,7 @@ def run_kernels(p: lepp.Triangulation):
     out = dict(
         longest=longest,
         labels=labels,
-        parent=lepp.region_parents(longest, twins),
+        parent=reg.parent,  # the same links as lepp.region_parents (compared with the reference below)
         region=reg.region,
         root=reg.root,
         num_regions=reg.num_regions,

@@ -28,6 +28,7 @@ class Regions:
     - `region`: `(T,)` int32, the region id in `[0, num_regions)`, numbered in
       the order of their root triangles; padding triangles get `T`.
     - `root`: `(T,)` int32, the region's root triangle (smaller terminal triangle).
+    - `parent`: `(T,)` int32, the tree links (`region_parents`).
     - `num_regions`: int32 scalar.
     - `error`: int32 scalar, `NOT_CONVERGED` if pointer jumping hit its cap.
     """
@@ -36,6 +37,7 @@ class Regions:
     root: jax.Array
     num_regions: jax.Array
     error: jax.Array
+    parent: jax.Array
 
 
 def region_parents(longest: jax.Array, twins: jax.Array) -> jax.Array:
@@ -82,7 +84,7 @@ def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regi
     parent = region_parents(longest, twins)
     root, error = _roots(parent)
     region, num_regions = _compact_ids(parent, root, valid)
-    return Regions(region, root, num_regions, error)
+    return Regions(region, root, num_regions, error, parent)
 
 
 @jax.jit
