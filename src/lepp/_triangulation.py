@@ -600,17 +600,23 @@ class Triangulation:
         nV = V if num_points is None else int(num_points)
         if num_triangles < T or nV < V:
             raise ValueError("cannot pad to a smaller size")
-        pts = np.asarray(self.points)
-        tris = np.asarray(self.triangles)
-        tw = np.asarray(self.twins).copy()
         nh_new = 3 * num_triangles
-        tw[tw == 3 * T] = nh_new
-        tw = np.concatenate([tw, np.full(3 * (num_triangles - T), nh_new, dtype=np.int32)])
-        tris = np.concatenate([tris, np.zeros((num_triangles - T, 3), dtype=np.int32)])
-        pts = np.concatenate([pts, np.repeat(pts[:1], nV - V, axis=0)])
-        valid = np.concatenate([np.asarray(self.valid), np.zeros(num_triangles - T, dtype=bool)])
-        con = np.concatenate([np.asarray(self.constrained), np.zeros(3 * (num_triangles - T), dtype=bool)])
-        return Triangulation(pts, tris, tw.astype(np.int32), valid, con)
+        # filled in place (one write per element; concatenations cost 2x at 1e6)
+        tw = np.full(nh_new, nh_new, dtype=np.int32)
+        head = tw[: 3 * T]
+        head[:] = np.asarray(self.twins)
+        np.putmask(head, head == 3 * T, nh_new)
+        tris = np.zeros((num_triangles, 3), dtype=np.int32)
+        tris[:T] = np.asarray(self.triangles)
+        src = np.asarray(self.points)
+        pts = np.empty((nV, 2), dtype=src.dtype)
+        pts[:V] = src
+        pts[V:] = src[0]
+        valid = np.zeros(num_triangles, dtype=bool)
+        valid[:T] = np.asarray(self.valid)
+        con = np.zeros(nh_new, dtype=bool)
+        con[: 3 * T] = np.asarray(self.constrained)
+        return Triangulation(pts, tris, tw, valid, con)
 
     def with_constraints(self, segments) -> "Triangulation":
         """Mark the edges listed in `segments` (`(S, 2)` vertex pairs) as constrained.
