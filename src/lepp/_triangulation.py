@@ -185,36 +185,41 @@ def _half_edge_endpoints(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return tris.reshape(-1), nxt.reshape(-1)
 
 
-def _sorted_edge_keys(a: np.ndarray, b: np.ndarray, num_points: int):
-    """Sort half-edges `a -> b` by undirected edge key `min * V + max`.
+def _sorted_edge_pairs(a: np.ndarray, b: np.ndarray, num_points: int):
+    """Sort half-edges `a -> b` by undirected edge key `min * V + max`; compare neighbours.
 
-    **Returns:** `(key, order, forward)`: the sorted `(3T,)` keys, the
-    half-edge at each sorted position, and whether it runs from the smaller to
-    the larger vertex id (bool).
+    **Returns:** `(order, same, clash)`: `order` `(3T,)` the half-edge at
+    each sorted position; `same` `(3T - 1,)` bool, positions `i` and `i + 1`
+    hold one edge; `clash` `(3T - 1,)` bool, they hold one edge in the same
+    direction (overlapping or inconsistently oriented triangles).
 
     When key, direction bit and half-edge id fit together in 64 bits (V up to
     about 1.4e6 at T = 2V), they are packed into one uint64 and sorted with
     `np.sort`, which NumPy vectorises (AVX-512/AVX2 where present): ~5x faster
-    than `argsort`, and the direction needs no random gather afterwards.
+    than `argsort`. Neighbours are then compared by one XOR of the packed
+    words: below `2^hb` the key and direction agree, below `2^(hb+1)` the key.
     """
     nh = a.shape[0]
     hb = max(int(nh - 1).bit_length(), 1)
+    if (num_points * num_points - 1).bit_length() + 1 + hb > 64:  # argsort fallback
+        key = np.minimum(a, b).astype(np.int64) * num_points + np.maximum(a, b)
+        order = np.argsort(key)  # introsort: 2x faster than stable, adjacency is all we need
+        key, forward = key[order], (a < b)[order]
+        same = key[1:] == key[:-1]
+        return order, same, same & (forward[1:] == forward[:-1])
+    low = (a < b).view(np.uint8).astype(np.uint32)  # direction bit, then the half-edge id
+    low <<= np.uint32(hb)
+    low |= np.arange(nh, dtype=np.uint32)
     key = np.minimum(a, b).astype(np.uint64)
     key *= np.uint64(num_points)
     key += np.maximum(a, b).astype(np.uint64)
-    if (num_points * num_points - 1).bit_length() + 1 + hb <= 64:
-        key <<= np.uint64(1)
-        key |= (a < b).view(np.uint8).astype(np.uint64)
-        key <<= np.uint64(hb)
-        key |= np.arange(nh, dtype=np.uint64)
-        key.sort()
-        order = (key & np.uint64((1 << hb) - 1)).astype(np.int64)
-        key >>= np.uint64(hb)
-        forward = (key & np.uint64(1)).astype(bool)
-        key >>= np.uint64(1)
-        return key, order, forward
-    order = np.argsort(key)  # introsort: 2x faster than stable, adjacency is all we need
-    return key[order], order, (a < b)[order]
+    key <<= np.uint64(hb + 1)
+    key |= low
+    del low
+    key.sort()
+    x = key[1:] ^ key[:-1]
+    order = (key & np.uint64((1 << hb) - 1)).astype(np.int32)
+    return order, x < np.uint64(1 << (hb + 1)), x < np.uint64(1 << hb)
 
 
 def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
@@ -226,9 +231,7 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
     """
     nh = 3 * tris.shape[0]
     a, b = _half_edge_endpoints(tris)
-    k, order, forward = _sorted_edge_keys(a, b, num_points)
-    same = k[1:] == k[:-1]
-    del k
+    order, same, clash = _sorted_edge_pairs(a, b, num_points)
     if (same[1:] & same[:-1]).any():
         i = int(np.flatnonzero(same[1:] & same[:-1])[0])
         h = int(order[i])
@@ -236,9 +239,8 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
             f"edge ({a[h]}, {b[h]}) is shared by more than two triangles "
             f"(triangles {sorted(int(order[i + d]) // 3 for d in range(3))})"
         )
-    bad = same & (forward[1:] == forward[:-1])
-    if bad.any():
-        j = int(np.flatnonzero(bad)[0])
+    if clash.any():
+        j = int(np.flatnonzero(clash)[0])
         h1, h2 = int(order[j]), int(order[j + 1])
         raise ValueError(
             f"triangles {h1 // 3} and {h2 // 3} share edge "
