@@ -154,6 +154,8 @@ def _error_inputs(tmp_path, points):
         "no output folder": ["--random", "10", "-o", "nowhere/x.off"],
         "no stats folder": ["--random", "10", "--stats", "nowhere/x.json"],
         "output is a folder": ["--random", "10", "-o", "."],
+        "--random with --min-angle": ["--random", "10", "--min-angle", "30"],
+        "points with --max-area": ["dups.txt", "--max-area", "0.1"],
     }
 
 

@@ -199,17 +199,16 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
     """
     import numpy as np
 
+    from ._cli_domain import load_domain, wants_domain
+
     check_input(args)
+    if wants_domain(args):  # a .poly domain (lepp._cli_domain); domain options without one are an error
+        return load_domain(args)
     if args.random is not None:
         pts = np.random.default_rng(args.seed).random((args.random, 2))
         return pts, {"input": None, "random": args.random, "seed": args.seed, "triangulation": args.triangulator}
     path = args.input
     from ._io import read_points
-
-    from ._cli_domain import load_domain, wants_domain
-
-    if wants_domain(args):  # a .poly domain (lepp._cli_domain)
-        return load_domain(args)
     if path.lower().endswith((".ele", ".neigh")):
         raise CLIError(f"{path}: give the .node file (its .ele is read from beside it)")
     if path.lower().endswith(".node"):
