@@ -301,7 +301,11 @@ def test_subprocess_background_read(tmp_path, points):
     r = subprocess.run(cmd + [str(tmp_path / "t.node"), "-o", str(tmp_path / "t.off")],
                        env=env, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    assert same_polygons(tmp_path / "t.off", lepp.mesh(lepp.Triangulation.from_arrays(pts, flipped)))
+    expected = lepp.mesh(lepp.Triangulation.from_arrays(pts, flipped))
+    assert same_polygons(tmp_path / "t.off", expected)
+    # the vertex lines, formatted by the child, are byte for byte what write_off writes
+    lepp.write_off(tmp_path / "here.off", expected)
+    assert (tmp_path / "t.off").read_bytes() == (tmp_path / "here.off").read_bytes()
     r = subprocess.run(cmd + [str(tmp_path / "bad.node"), "-o", str(tmp_path / "bad.off")],
                        env=env, capture_output=True, text=True)
     with pytest.raises(ValueError) as e:
@@ -322,10 +326,11 @@ def test_background_read_header_and_fallback(tmp_path, points):
     assert _header(str(tmp_path / "t.ele"), 3) == [len(tris), 3, 0]
     assert _header(str(tmp_path / "missing.ele"), 3) is None
     called = []
-    tri = read_triangle_files(str(tmp_path / "t.node"), str(tmp_path / "t.ele"), lambda T, V: called.append(1))
+    tri, text = read_triangle_files(str(tmp_path / "t.node"), str(tmp_path / "t.ele"),
+                                    lambda T, V: called.append(1), vertex_text=True)
     expected = lepp.Triangulation.from_triangle_files(tmp_path / "t.node")
     assert np.array_equal(tri.twins, expected.twins) and np.array_equal(tri.triangles, expected.triangles)
-    assert called == []  # no child here, so no warm-up either
+    assert called == [] and text.result() is None  # no child here, so no warm-up and no text either
 
 
 def test_demo(tmp_path, capsys):

@@ -32,7 +32,7 @@ import numpy as np
 
 from ._triangulation import Triangulation
 
-__all__ = ["read_triangle_files"]
+__all__ = ["read_triangle_files", "VertexText"]
 
 _DEFAULT_MIN_TRIANGLES = 100_000
 _COMMENT = re.compile(rb"#[^\n]*")
@@ -71,76 +71,170 @@ def _min_triangles() -> int:
         return _DEFAULT_MIN_TRIANGLES
 
 
-def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None) -> Triangulation:
+class _Child:
+    """A forked reader: length-prefixed messages on a pipe, arrays in shared memory."""
+
+    def __init__(self, pid: int, fd: int):
+        self.pid, self.fd = pid, fd
+
+    def message(self) -> bytes | None:
+        """The next message, or None if the child ended without sending it."""
+        head = self._read(8)
+        if head is None:
+            return None
+        return self._read(int.from_bytes(head, "little"))
+
+    def _read(self, n: int) -> bytes | None:
+        parts, got = [], 0
+        while got < n:
+            chunk = os.read(self.fd, n - got)
+            if not chunk:
+                return None
+            parts.append(chunk)
+            got += len(chunk)
+        return b"".join(parts)
+
+    def close(self, kill: bool = True) -> None:
+        """Reap the child (killing it first unless it is known to be done)."""
+        if self.fd < 0:
+            return
+        os.close(self.fd)
+        self.fd = -1
+        try:
+            if kill:
+                os.kill(self.pid, signal.SIGKILL)
+            os.waitpid(self.pid, 0)
+        except OSError:
+            pass
+
+
+def _send(fd: int, payload: bytes) -> None:
+    data = len(payload).to_bytes(8, "little") + payload
+    while data:
+        data = data[os.write(fd, data) :]
+
+
+class VertexText:
+    """The OFF vertex lines of the points, formatted by the reading child after it handed them over.
+
+    `result()` waits for them and returns `bytes`-like text (a memoryview),
+    or None if the child could not produce them (then format them here);
+    `close()` stops the child if the text is not wanted. Host only.
+    """
+
+    def __init__(self, child: _Child | None, shared: mmap.mmap | None):
+        self._child, self._shared = child, shared
+
+    def result(self):
+        if self._child is None:
+            return None
+        msg = self._child.message()
+        self._child.close(kill=msg is None)
+        self._child = None
+        if msg is None or not msg.startswith(b"text:"):
+            return None
+        return memoryview(self._shared)[: int(msg[len(b"text:") :])]
+
+    def close(self) -> None:
+        if self._child is not None:
+            self._child.close()
+            self._child = None
+
+
+_LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n"
+
+
+def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None,
+                        vertex_text: bool = False):
     """`Triangulation.from_triangle_files(node, ele=ele)`, overlapped with `work(T, V)`.
 
     **Arguments:** paths of the `.node` and `.ele` files; `work`: optional
     callable given the number of triangles and of points announced by the
     headers, run in this process while a forked child reads the files (its
-    exceptions are ignored: it is meant for warm-ups). Not used, and the
-    files are read here, when the child cannot be used (see the module docs).
+    exceptions are ignored: it is meant for warm-ups); `vertex_text`: the
+    child then also formats the OFF vertex lines of the points
+    (`lepp._io.off_vertex_chunks`) while this process goes on. The child is
+    not used, and the files are read here, when it cannot be (module docs).
 
-    **Returns:** the validated `Triangulation` (points float64 as parsed).
+    **Returns:** `(triangulation, text)`: the validated `Triangulation`
+    (points float64 as parsed) and a `VertexText` (its `result()` is None
+    when no child formatted the text).
     """
     hn, he = _header(node, 4), _header(ele, 3)
     if work is None or hn is None or he is None or he[0] < max(_min_triangles(), 1) or not _can_fork():
-        return Triangulation.from_triangle_files(node, ele=ele)
+        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
     V, T = hn[0], he[0]
     sizes = (16 * V, 12 * T, 12 * T)  # points (V, 2) float64, triangles (T, 3) int32, twins (3T,) int32
     try:
         shared = mmap.mmap(-1, sum(sizes))  # anonymous, shared with the child
+        text = mmap.mmap(-1, max(_LINE_BYTES * V, 1)) if vertex_text else None
     except (OSError, OverflowError, ValueError):  # absurd header: let the plain reader explain
-        return Triangulation.from_triangle_files(node, ele=ele)
+        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
     r, w = os.pipe()
     pid = os.fork()
     if pid == 0:  # child: read, validate, hand the arrays over, leave without any teardown
-        status = b"fallback"
         try:
             os.close(r)
-            tri = Triangulation.from_triangle_files(node, ele=ele)
-            arrays = (tri.points, tri.triangles, tri.twins)
-            if all(a.nbytes == n for a, n in zip(arrays, sizes)) and tri.points.dtype == np.float64:
-                offset = 0
-                for a, n in zip(arrays, sizes):
-                    shared[offset : offset + n] = np.ascontiguousarray(a).tobytes()
-                    offset += n
-                status = b"ok"
-        except ValueError as e:
-            status = b"error:" + str(e).encode("utf-8", "replace")
-        except BaseException:
-            status = b"fallback"
-        try:
-            os.write(w, status)
+            _child_main(w, node, ele, shared, sizes, text)
         finally:
             os._exit(0)
     os.close(w)
-    reaped = False
+    child = _Child(pid, r)
     try:
         try:
             work(T, V)
         except Exception:
             pass
-        chunks = []
-        while chunk := os.read(r, 1 << 16):
-            chunks.append(chunk)
-        os.waitpid(pid, 0)
-        reaped = True
-    finally:
-        os.close(r)
-        if not reaped:  # interrupted: do not leave the child behind
-            try:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-            except OSError:
-                pass
-    status = b"".join(chunks)
-    if status.startswith(b"error:"):
-        raise ValueError(status[len(b"error:") :].decode("utf-8", "replace"))
-    if status != b"ok":
-        return Triangulation.from_triangle_files(node, ele=ele)
+        status = child.message()
+    except BaseException:  # interrupted: do not leave the child behind
+        child.close()
+        raise
+    if status is None or not status.startswith(b"ok"):
+        child.close()
+        if status is not None and status.startswith(b"error:"):
+            raise ValueError(status[len(b"error:") :].decode("utf-8", "replace"))
+        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
     buf = memoryview(shared)
     points = np.frombuffer(buf, np.float64, 2 * V, 0).reshape(V, 2)
     triangles = np.frombuffer(buf, np.int32, 3 * T, sizes[0]).reshape(T, 3)
     twins = np.frombuffer(buf, np.int32, 3 * T, sizes[0] + sizes[1])
     # validated by the child (`from_triangle_files`): the invariants hold
-    return Triangulation(points, triangles, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+    tri = Triangulation(points, triangles, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+    if text is None:
+        child.close(kill=False)
+        return tri, VertexText(None, None)
+    return tri, VertexText(child, text)
+
+
+def _child_main(w: int, node: str, ele: str, shared: mmap.mmap, sizes, text: mmap.mmap | None) -> None:
+    """What the forked child does; every outcome is one message (or two with the text)."""
+    try:
+        tri = Triangulation.from_triangle_files(node, ele=ele)
+        arrays = (tri.points, tri.triangles, tri.twins)
+        if not (all(a.nbytes == n for a, n in zip(arrays, sizes)) and tri.points.dtype == np.float64):
+            _send(w, b"fallback")
+            return
+        offset = 0
+        for a, n in zip(arrays, sizes):
+            shared[offset : offset + n] = np.ascontiguousarray(a).tobytes()
+            offset += n
+    except ValueError as e:
+        _send(w, b"error:" + str(e).encode("utf-8", "replace"))
+        return
+    except BaseException:
+        _send(w, b"fallback")
+        return
+    _send(w, b"ok")
+    if text is None:
+        return
+    from ._io import off_vertex_chunks
+
+    n = 0
+    try:
+        for chunk in off_vertex_chunks(tri.points):
+            text[n : n + len(chunk)] = chunk
+            n += len(chunk)
+    except BaseException:
+        _send(w, b"fallback")
+        return
+    _send(w, b"text:%d" % n)

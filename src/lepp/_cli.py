@@ -191,13 +191,18 @@ def check_input(args: argparse.Namespace) -> None:
         raise CLIError("give either INPUT or --random N (not both)")
 
 
-def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | None = None):
+def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | None = None,
+               vertex_text: bool = False):
     """The input of `add_input_arguments`: `(Triangulation or (V, 2) points, source dict)`.
 
     `warm_up(T, V)`, if given, runs while large Triangle `.node`/`.ele` files
     are read by a child process (`lepp._background_read`); it may not run.
+    With `vertex_text` that child then formats the OFF vertex lines, and
+    `args.vertex_text` holds its `VertexText` (None for other inputs).
     """
     import numpy as np
+
+    args.vertex_text = None
 
     from ._cli_domain import load_domain, wants_domain
 
@@ -220,8 +225,8 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
                 raise CLIError(f"cannot read {path}: No such file or directory")
             # A .neigh beside them is not read: building the twins by sorting
             # edge keys gives the same arrays and is faster than parsing it.
-            return read_triangle_files(path, ele, warm_up), {
-                "input": path, "triangulation": os.path.basename(ele)}
+            tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text)
+            return tri, {"input": path, "triangulation": os.path.basename(ele)}
     return read_points(path), {"input": path, "triangulation": args.triangulator}
 
 
@@ -308,12 +313,21 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
     check_writable(args.output, "-o")
     if args.stats:
         check_writable(args.stats, "--stats")
+    with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
+        data, source = load_input(args, warm_up=_mesh_warm_up(args.repair),
+                                  vertex_text=args.output.lower().endswith(".off"))
+    try:
+        return _mesh_and_write(args, ui, data, source)
+    finally:
+        if args.vertex_text is not None:
+            args.vertex_text.close()
+
+
+def _mesh_and_write(args: argparse.Namespace, ui: UI, data, source: dict) -> int:
     from ._io import mesh_stats, off_file_chunks, stats_json
     from ._mesh import mesh
     from ._triangulation import Triangulation
 
-    with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
-        data, source = load_input(args, warm_up=_mesh_warm_up(args.repair))
     if not isinstance(data, Triangulation):
         with ui.phase("triangulating"):
             data = Triangulation.from_points(data, method=args.triangulator)
@@ -330,7 +344,8 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
     with stage_outputs() as stage:
         with ui.phase("writing " + os.path.basename(args.output)):
             if args.output.lower().endswith(".off"):
-                stage(args.output, off_file_chunks(m))
+                text = args.vertex_text.result() if args.vertex_text is not None else None
+                stage(args.output, off_file_chunks(m, text))
             else:
                 from ._cli_domain import mesh_file_bytes
 

@@ -294,11 +294,27 @@ def _vertex_lines(pts: np.ndarray) -> bytes:
 _CHUNK = 1 << 14  # rows per formatting pass: temporaries stay in cache
 
 
-def off_chunks(points, offsets, vertices):
-    """The OFF text of CSR polygons over `points`, as an iterator of `bytes` (see `write_off`)."""
+def _as_off_points(points) -> np.ndarray:
     pts = np.asarray(points)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         raise ValueError(f"points must have shape (V, 2) or (V, 3), got {pts.shape}")
+    return pts
+
+
+def off_vertex_chunks(points):
+    """The vertex lines of an OFF file over `points` `(V, 2|3)`, as an iterator of `bytes`."""
+    pts = _as_off_points(points)
+    for i in range(0, pts.shape[0], _CHUNK):
+        yield _vertex_lines(pts[i : i + _CHUNK])
+
+
+def off_chunks(points, offsets, vertices, vertex_text=None):
+    """The OFF text of CSR polygons over `points`, as an iterator of `bytes` (see `write_off`).
+
+    `vertex_text`: the vertex lines, if already formatted (`off_vertex_chunks`
+    joined, e.g. by another process while this one meshed).
+    """
+    pts = _as_off_points(points)
     offsets = np.asarray(offsets, dtype=np.int64)
     vertices = np.asarray(vertices)
     V, P = pts.shape[0], offsets.size - 1
@@ -307,16 +323,18 @@ def off_chunks(points, offsets, vertices):
     if vertices.size and (vertices.min() < 0 or vertices.max() >= V):
         raise ValueError("polygon vertex index out of range")
     yield f"OFF\n{V} {P} 0\n".encode()
-    for i in range(0, V, _CHUNK):
-        yield _vertex_lines(pts[i : i + _CHUNK])
+    if vertex_text is None:
+        yield from off_vertex_chunks(pts)
+    else:
+        yield vertex_text
     for j in range(0, P, _CHUNK):
         o = offsets[j : j + _CHUNK + 1]
         yield _polygon_lines(o - o[0], vertices[o[0] : o[-1]])
 
 
-def off_file_chunks(mesh):
+def off_file_chunks(mesh, vertex_text=None):
     """`off_chunks` of a `PolygonMesh`, with the arrays validated before the first chunk is taken."""
-    chunks = off_chunks(mesh.points, mesh.offsets, mesh.vertices)
+    chunks = off_chunks(mesh.points, mesh.offsets, mesh.vertices, vertex_text)
     return itertools.chain([next(chunks)], chunks)
 
 
@@ -373,7 +391,6 @@ def write_off(path, mesh) -> None:
     `mesh` may also be any object with `points` `(V, 2)`, `offsets` `(P + 1,)`
     and `vertices` `(N,)`. The file is replaced atomically. Host only.
     """
-    chunks = off_chunks(mesh.points, mesh.offsets, mesh.vertices)
     _atomic_write(path, off_file_chunks(mesh))
 
 

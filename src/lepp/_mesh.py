@@ -16,7 +16,7 @@ import numpy as np
 from ._boundary import tree_walk
 from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
-from ._regions import find_regions, region_parents
+from ._regions import find_regions
 from ._repair import (Criterion, find_barriers, find_pinches, pinch_candidates, repair_barriers, repair_candidates,
                       separate, tips_at, vertex_runs)
 from ._trees import cut_links, tree_links
@@ -166,7 +166,6 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     longest = longest_edges(pts, tris)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid)
-    parent = region_parents(longest, cut)
     frontier_j = _frontier(labels, valid)
     barrier_j, run_j = repair_candidates(tris, twins, frontier_j, reg.region)
     links_j = tree_links(tris, twins, longest, frontier_j)
@@ -174,7 +173,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     _check(reg.error, "region pointer jumping")
     labels_np = np.asarray(labels)
     region_np = np.asarray(reg.region)
-    parent_np = np.asarray(parent)
+    parent_np = np.asarray(reg.parent)
     times["labels_regions"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -185,7 +184,10 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     frontier = np.asarray(frontier_j)
     bars = np.flatnonzero(np.asarray(barrier_j))
     found = tips_at(bars, tris_np, twins_np, frontier)
-    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found)
+    longest_np = np.asarray(longest)
+    links = np.array(links_j)  # cut_links writes to it
+    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found,
+                         links=links, longest=longest_np)
     parent_np = rr.parent
     final = frontier.copy()
 
@@ -216,8 +218,6 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     times["repair"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    longest_np = np.asarray(longest)
-    links = np.array(links_j)
     cut_links(links, twins_np, longest_np, rr.cut_half_edges)
     roots = np.flatnonzero(valid_np & (parent_np == np.arange(parent_np.shape[0])))
     offsets, wv, wh, poly, ok = tree_walk(links, tris_np, longest_np, twins_np, final, roots, valid_np)

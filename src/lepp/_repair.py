@@ -41,10 +41,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._fans import next_half_edge
+from ._labels import longest_edges
+from ._trees import subtree_sums, tree_levels, tree_links
 from ._triangulation import _signed_double_areas
 
 
 __all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas",
+           "subtree_areas_of_trees",
            "repair_candidates", "vertex_runs", "tips_at", "pinch_candidates"]
 
 Criterion = Literal["max-area", "middle", "none"]
@@ -223,23 +226,49 @@ def subtree_areas(parent: np.ndarray, weight: np.ndarray) -> np.ndarray:
 
 
 def triangle_areas_of(points, triangles, idx) -> np.ndarray:
-    """Area of the triangles `idx` only, `(len(idx),)` float64 (host)."""
-    return _signed_double_areas(points, triangles[idx]) / 2
+    """Area of the triangles `idx` only, `(len(idx),)` float64 (host).
 
-
-def _subtree_areas_of_regions(parent, points, triangles, region, seeds) -> np.ndarray:
-    """Subtree areas (`subtree_areas`) in the regions of the `seeds` triangles; 0 elsewhere.
-
-    Triangle areas are computed for those regions only.
+    Their corners are gathered first, so that `_signed_double_areas` (the
+    same arithmetic, bit for bit) copies `3 len(idx)` points, not all `V`.
     """
-    T = parent.shape[0]
-    wanted = np.zeros(T + 1, dtype=bool)
-    wanted[region[seeds]] = True
-    sel = np.flatnonzero(wanted[np.minimum(region, T)])
-    local = np.full(T, -1, dtype=np.int64)
-    local[sel] = np.arange(sel.size)
+    corners = np.asarray(points).take(np.asarray(triangles)[idx].reshape(-1), axis=0)
+    return _signed_double_areas(corners, np.arange(corners.shape[0], dtype=np.int32).reshape(-1, 3)) / 2
+
+
+def subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, roots) -> np.ndarray:
+    """Subtree areas in the trees of the region `roots` only, 0 elsewhere, `(T,)` float64.
+
+    The trees are listed level by level from the links (`lepp._trees`), and
+    triangle areas are computed for their triangles only. Every sum is the
+    one `subtree_areas` makes on the forest `region_parents` to the last bit:
+    a node's weight plus its children's subtrees, added in child-id order
+    (a paired root's children are its `e1`, `e2` children and its partner).
+
+    **Arguments:** NumPy `links` `(T, 4)` int32 (`tree_links` on the
+    region-level `frontier`, no cuts), `points`, `triangles`, real `twins`,
+    `longest` `(T,)`, `frontier` `(3T,)` bool, `roots` `(R,)` distinct region
+    roots.
+    """
+    T = links.shape[0]
+    roots = np.asarray(roots, dtype=np.int64)
+    L = 3 * roots + longest[roots]
+    paired = np.flatnonzero(~frontier[L])
+    levels, _, _ = tree_levels(np.ascontiguousarray(links).view(np.int64),
+                               np.concatenate([roots, twins[L[paired]] // 3]), T)
+    nodes = np.concatenate([lv[0] for lv in levels]) if levels else np.zeros(0, np.int64)
+    w = triangle_areas_of(points, triangles, nodes)
+    bounds = np.cumsum([lv[0].size for lv in levels])
+    weights = np.split(w, bounds[:-1])
+    totals, _ = subtree_sums(levels, weights)
     sub = np.zeros(T, dtype=np.float64)
-    sub[sel] = subtree_areas(local[parent[sel]], triangle_areas_of(points, triangles, sel))
+    if not levels:
+        return sub
+    sub[nodes] = np.concatenate(totals)
+    # a paired root: w + ((c1 + c2) + partner), its children in id order (0 for a frontier e1 / e2)
+    child = levels[0][1].reshape(-1, 2)[paired].astype(np.int32)
+    ids = np.sort(np.column_stack([np.maximum(child, -1), twins[L[paired]] // 3]), axis=1)
+    vals = np.where(ids >= 0, sub[np.maximum(ids, 0)], 0.0)
+    sub[roots[paired]] = weights[0][paired] + ((vals[:, 0] + vals[:, 1]) + vals[:, 2])
     return sub
 
 
@@ -326,7 +355,7 @@ class RepairResult:
 
 
 def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
-                    criterion: Criterion = "max-area", *, found=None) -> RepairResult:
+                    criterion: Criterion = "max-area", *, found=None, links=None, longest=None) -> RepairResult:
     """Split every polygon with barrier-edge tips until none remains.
 
     **Arguments:** NumPy arrays: `points` `(V, 2)`, `triangles` `(T, 3)`, `twins` `(3T,)` (real
@@ -334,7 +363,9 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     links from `region_parents`, `region` `(T,)` region ids; `criterion` as
     in the module docs (`"none"` finds tips and cuts nothing). Triangle and
     subtree areas are computed only for the regions that hold tips.
-    `found`: `(tips, barrier)` if already known (`find_tips`, `tips_at`).
+    `found`: `(tips, barrier)` if already known (`find_tips`, `tips_at`);
+    `links` `(T, 4)` and `longest` `(T,)` (`lepp._trees.tree_links` on this
+    `frontier`, `longest_edges`) if already known.
     """
     if criterion not in ("max-area", "middle", "none"):
         raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
@@ -344,7 +375,12 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     if criterion == "none" or tips.size == 0:
         return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
     fans = tip_fans(twins, parent, barrier)
-    sub = _subtree_areas_of_regions(parent, points, triangles, region, barrier // 3)
+    if links is None:
+        longest = np.asarray(longest_edges(jnp.asarray(points), jnp.asarray(triangles)))
+        links = np.asarray(tree_links(jnp.asarray(triangles), jnp.asarray(twins, dtype=jnp.int32), jnp.asarray(longest),
+                                      jnp.asarray(frontier)))
+    sub = subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
+                                 np.unique(tree_roots(parent, barrier // 3)))
     origin = triangles.reshape(-1)
     tip_tri = barrier // 3
     cuts = []

@@ -114,5 +114,5 @@ def subtree_sums(levels, weights):
             np.place(kids, link, below)
         kids = kids.reshape(-1, 2)
         firsts[d] = kids[:, 0]
-        below = totals[d] = w + kids[:, 0] + kids[:, 1]
+        below = totals[d] = w + (kids[:, 0] + kids[:, 1])  # the children first, as a bincount adds them
     return totals, firsts
