@@ -17,7 +17,7 @@ import pytest
 import lepp
 import reference as ref
 import triangulations as tg
-from lepp import _repair
+from lepp import _repair, _trees
 
 
 @functools.lru_cache(maxsize=None)
@@ -167,6 +167,25 @@ def test_subtree_areas_of_regions(kind, n, seed):
     # the root's subtree is its whole region
     roots = np.flatnonzero(parent[:T] == np.arange(T))
     np.testing.assert_allclose(sub[roots], np.bincount(region[:T], weights=area[:T])[region[roots]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind,n,seed", CASES)
+def test_subtree_areas_of_trees_are_those_of_the_forest(kind, n, seed):
+    """Level-by-level subtree areas of some trees == subtree_areas on the parent forest, to the last bit."""
+    tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
+    T = p.num_triangles
+    pts, tris, twins = np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins).astype(np.int64)
+    longest = np.asarray(lepp.longest_edges(jnp.asarray(pts), jnp.asarray(tris)))
+    links = np.asarray(_trees.tree_links(jnp.asarray(tris), jnp.asarray(p.twins), jnp.asarray(longest),
+                                         jnp.asarray(frontier)))
+    roots = np.flatnonzero((parent == np.arange(T)) & np.asarray(p.valid))
+    roots = np.random.default_rng(seed).permutation(roots)[: max(1, roots.size // 2)]
+    sub = _repair.subtree_areas_of_trees(links, pts, tris, twins, longest, frontier, roots)
+    inside = np.isin(_repair.tree_roots(parent, np.arange(T)), roots)
+    expect = _repair.subtree_areas(parent, _repair.triangle_areas_of(pts, tris, np.arange(T)))
+    np.testing.assert_array_equal(sub[inside], expect[inside])
+    assert (sub[~inside] == 0).all()
+    np.testing.assert_allclose(sub[inside], ref.subtree_sums(parent, area)[inside], rtol=1e-12, atol=1e-15)
 
 
 # --- candidates and the split choice ------------------------------------------
