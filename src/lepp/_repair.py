@@ -128,21 +128,19 @@ def repair_candidates(triangles, twins, frontier, region):
 
 @jax.jit
 def vertex_runs(points, triangles, twins, run):
-    """Per vertex: `4 * (run starts) + (on the boundary)` and one run-start corner.
+    """Per vertex: `4 * (run starts) + (on the boundary)`.
 
     **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles`, real
     `twins`, `run` `(3T,)` bool from `repair_candidates`. **Returns:**
-    `(code, start)`, `(V,)` int32 each (`start` is `3T` where no corner
-    starts a run; which one otherwise is unspecified). Jittable.
+    `(V,)` int32. One scatter-add (a second one for a start corner per
+    vertex cost as much again; `pinch_candidates` finds corners for its few
+    vertices on the host). Jittable.
     """
     V = points.shape[0]
     nh = twins.shape[0]
-    origin = triangles.reshape(-1)
-    h = jnp.arange(nh, dtype=jnp.int32)
-    at = jnp.where(run, origin, V)
-    code = jax.ops.segment_sum(4 * run.astype(jnp.int32) + (run & (twins >= nh)).astype(jnp.int32), at,
+    at = jnp.where(run, triangles.reshape(-1), V)
+    return jax.ops.segment_sum(4 * run.astype(jnp.int32) + (run & (twins >= nh)).astype(jnp.int32), at,
                                num_segments=V)
-    return code, jnp.full(V, nh, jnp.int32).at[at].set(h, mode="drop")
 
 
 def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
@@ -170,19 +168,25 @@ def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndar
     return v[order].astype(np.int32), g[order]
 
 
-def pinch_candidates(code, start, candidates, triangles) -> tuple[np.ndarray, np.ndarray]:
+def pinch_candidates(code, candidates, triangles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices where a polygon may touch itself after cuts, one out-half-edge of each, and where they lie.
 
     Interior vertices with 4 or more run starts, boundary ones with 3 or
-    more (`vertex_runs`), and both ends of every barrier half-edge in
-    `candidates` (see `repair_candidates`). NumPy arrays; returns
+    more (`vertex_runs` `code`), and both ends of every barrier half-edge in
+    `candidates` (see `repair_candidates`). The out-half-edge is the barrier
+    half-edge itself at its origin, else the largest one of the vertex
+    (`vertex_fans` may start anywhere). NumPy arrays; returns
     `(vertices, start, boundary)`, `(n,)` each.
     """
     code = np.asarray(code)
     runs, boundary = code >> 2, (code & 1) > 0
-    start = np.where((runs >= 4) | (boundary & (runs >= 3)), np.asarray(start), -1).astype(np.int64)
+    want = (runs >= 4) | (boundary & (runs >= 3))
+    origin = triangles.reshape(-1)
+    h = np.flatnonzero(want.take(origin))
+    start = np.full(code.shape[0], -1, dtype=np.int64)
+    start[origin[h]] = h  # increasing h: the last (largest) stays
     g = np.asarray(candidates, dtype=np.int64)
-    start[triangles.reshape(-1)[g]] = g
+    start[origin[g]] = g
     vertices = np.flatnonzero(start >= 0)
     return vertices, start[vertices], boundary[vertices]
 
