@@ -95,8 +95,8 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     tw = ref.twins(tris)
     barrier, run = _repair.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
                                              jnp.asarray(region))
-    code = _repair.vertex_runs(jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins), run)
-    barrier, code = np.asarray(barrier), np.asarray(code)
+    code, many = _repair.vertex_runs(jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins), run)
+    barrier, code, many = np.asarray(barrier), np.asarray(code), np.asarray(many)
     runs = code >> 2
     expect = [h for h in range(3 * T) if frontier[h] and tw[h] is not None and region[h // 3] == region[tw[h] // 3]]
     np.testing.assert_array_equal(np.flatnonzero(barrier), expect)
@@ -109,6 +109,8 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     on_boundary = np.zeros(V, bool)
     on_boundary[[tris[h // 3, h % 3] for h in range(3 * T) if tw[h] is None]] = True
     np.testing.assert_array_equal(code[:V] & 1, on_boundary)
+    lots = (runs[:V] >= 4) | (on_boundary & (runs[:V] >= 3))
+    np.testing.assert_array_equal(many[: 3 * T], lots[tris.reshape(-1)])
     # tips among the barrier half-edges' origins
     ptw = np.asarray(p.twins)
     tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
@@ -120,7 +122,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     for h in np.flatnonzero(frontier[: 3 * T]):
         fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
     twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
-    vertices, start, boundary = _repair.pinch_candidates(code, np.flatnonzero(barrier), np.asarray(p.triangles))
+    vertices, start, boundary = _repair.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles))
     assert set(twice) <= set(vertices.tolist())
     expect = (runs[:V] >= 4) | (on_boundary & (runs[:V] >= 3))
     expect[tris.reshape(-1)[np.flatnonzero(barrier)]] = True

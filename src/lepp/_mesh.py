@@ -200,7 +200,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     if repair != "none":
         # barrier edges without tips first; pinches can be found once none is left
         origin = tris_np.reshape(-1)
-        _, start, on_boundary = pinch_candidates(runs_j, bars, tris_np)
+        _, start, on_boundary = pinch_candidates(*runs_j, bars, tris_np)
         bars = bars[bars < twins_np[bars]]
         while True:
             bar = find_barriers(bars, twins_np, parent_np)

@@ -128,19 +128,23 @@ def repair_candidates(triangles, twins, frontier, region):
 
 @jax.jit
 def vertex_runs(points, triangles, twins, run):
-    """Per vertex: `4 * (run starts) + (on the boundary)`.
+    """Per vertex `4 * (run starts) + (on the boundary)`, and the corners of the vertices with many runs.
 
     **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles`, real
     `twins`, `run` `(3T,)` bool from `repair_candidates`. **Returns:**
-    `(V,)` int32. One scatter-add (a second one for a start corner per
-    vertex cost as much again; `pinch_candidates` finds corners for its few
-    vertices on the host). Jittable.
+    `(code, many)`: `(V,)` int32 and `(3T,)` bool, the out-half-edges of
+    the interior vertices with 4 or more run starts and the boundary ones
+    with 3 or more. One scatter-add (a scatter for a start corner per
+    vertex cost as much again; `pinch_candidates` picks corners from
+    `many`). Jittable.
     """
     V = points.shape[0]
     nh = twins.shape[0]
-    at = jnp.where(run, triangles.reshape(-1), V)
-    return jax.ops.segment_sum(4 * run.astype(jnp.int32) + (run & (twins >= nh)).astype(jnp.int32), at,
-                               num_segments=V)
+    origin = triangles.reshape(-1)
+    code = jax.ops.segment_sum(4 * run.astype(jnp.int32) + (run & (twins >= nh)).astype(jnp.int32),
+                               jnp.where(run, origin, V), num_segments=V)
+    runs = code >> 2
+    return code, ((runs >= 4) | (((code & 1) > 0) & (runs >= 3)))[origin]
 
 
 def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
@@ -168,27 +172,25 @@ def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndar
     return v[order].astype(np.int32), g[order]
 
 
-def pinch_candidates(code, candidates, triangles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pinch_candidates(code, many, candidates, triangles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices where a polygon may touch itself after cuts, one out-half-edge of each, and where they lie.
 
     Interior vertices with 4 or more run starts, boundary ones with 3 or
-    more (`vertex_runs` `code`), and both ends of every barrier half-edge in
-    `candidates` (see `repair_candidates`). The out-half-edge is the barrier
-    half-edge itself at its origin, else the largest one of the vertex
-    (`vertex_fans` may start anywhere). NumPy arrays; returns
+    more (`code`, `many` from `vertex_runs`), and both ends of every barrier
+    half-edge in `candidates` (see `repair_candidates`). The out-half-edge
+    is the barrier half-edge itself at its origin, else the largest one of
+    the vertex (`vertex_fans` may start anywhere). NumPy arrays; returns
     `(vertices, start, boundary)`, `(n,)` each.
     """
     code = np.asarray(code)
-    runs, boundary = code >> 2, (code & 1) > 0
-    want = (runs >= 4) | (boundary & (runs >= 3))
     origin = triangles.reshape(-1)
-    h = np.flatnonzero(want.take(origin))
+    h = np.flatnonzero(np.asarray(many))
     start = np.full(code.shape[0], -1, dtype=np.int64)
     start[origin[h]] = h  # increasing h: the last (largest) stays
     g = np.asarray(candidates, dtype=np.int64)
     start[origin[g]] = g
     vertices = np.flatnonzero(start >= 0)
-    return vertices, start[vertices], boundary[vertices]
+    return vertices, start[vertices], (code[vertices] & 1) > 0
 
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
