@@ -339,7 +339,7 @@ def test_corrupt_twins_give_error_codes_not_hangs():
     reg = jax.jit(lepp.find_regions)(longest, jnp.asarray(twins), jnp.ones(3, bool))
     assert int(reg.error) == lepp.NOT_CONVERGED
     bad = lepp.Triangulation(pts, tris, twins, np.ones(3, bool), np.zeros(9, bool))
-    with pytest.raises(lepp.KernelError, match="did not converge"):
+    with pytest.raises(lepp.KernelError, match="failed with error code"):
         lepp.analyze(bad)
     # fans around an interior vertex with no frontier edge at all
     square = lepp.Triangulation.from_arrays(

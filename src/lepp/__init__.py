@@ -20,7 +20,8 @@ from ._reductions import (
     region_vertex_counts,
     triangle_areas,
 )
-from ._analysis import KernelError, RegionAnalysis, analyze
+from ._analysis import RegionAnalysis, analyze
+from ._errors import KernelError
 from ._geometry import (
     GroupGeometry,
     group_areas,

@@ -12,6 +12,7 @@ import dataclasses
 import jax.numpy as jnp
 import numpy as np
 
+from ._errors import raise_on_error
 from ._labels import edge_labels, longest_edges
 from ._reductions import (
     region_areas,
@@ -23,10 +24,6 @@ from ._regions import find_regions
 from ._triangulation import Triangulation
 
 __all__ = ["RegionAnalysis", "analyze"]
-
-
-class KernelError(RuntimeError):
-    """A kernel reported a non-zero error code (corrupt triangulation arrays)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -54,10 +51,6 @@ class RegionAnalysis:
         return int(self.root.shape[0])
 
 
-def _check(code, what: str) -> None:
-    if int(code) != 0:
-        raise KernelError(f"{what} did not converge (error code {int(code)}): corrupt triangulation?")
-
 
 def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis:
     """Label the edges of `tri`, find its terminal-edge regions and reduce per region.
@@ -77,13 +70,13 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     longest = longest_edges(pts, tris)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, jnp.asarray(tri.valid))
-    _check(reg.error, "region pointer jumping")
+    raise_on_error(reg.error, "region pointer jumping")
     area = region_areas(pts, tris, reg.region)
     perim = region_perimeters(pts, tris, labels, reg.region)
     ntri = region_triangle_counts(reg.region)
     if vertex_counts:
         nver, err = region_vertex_counts(pts, tris, twins, labels, reg.region)
-        _check(err, "vertex counting")
+        raise_on_error(err, "vertex counting")
     R = int(reg.num_regions)
     valid = np.asarray(tri.valid)
     region = np.asarray(reg.region)

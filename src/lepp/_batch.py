@@ -35,7 +35,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from ._analysis import KernelError, RegionAnalysis
+from ._analysis import RegionAnalysis
+from ._errors import KernelError
 from ._labels import edge_labels, longest_edges
 from ._reductions import (
     region_areas,
