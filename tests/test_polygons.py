@@ -182,7 +182,7 @@ def test_structured_grid_every_square_is_a_quadrilateral(n, diagonals, repair):
 
 
 def renumber_to_start(tri: lepp.Triangulation, h: int) -> lepp.Triangulation:
-    """The same triangulation with half-edge `h` renumbered to half-edge 0 (the first of every walk)."""
+    """The same triangulation with half-edge `h` renumbered to half-edge 0 (where a walk that scans half-edges in id order starts)."""
     tris = np.asarray(tri.triangles)
     t, j = divmod(int(h), 3)
     order = np.concatenate([[t], np.delete(np.arange(tris.shape[0]), t)])
@@ -204,8 +204,9 @@ def test_tip_at_the_start_of_a_walk_is_found_and_repaired(kind, n):
         moved = renumber_to_start(tri, d[(v, u)])
         none = lepp.mesh(tg.padded(moved), repair="none")
         p = none.polygon_of_triangle[0]
-        # precondition: the region's walk starts with the barrier half-edge, at the tip
-        assert none.half_edges[none.offsets[p]] == 0 and none.polygon(p)[0] == v
+        # precondition: the region's walk holds the barrier half-edge 0, leaving the tip
+        hs = none.half_edges[none.offsets[p] : none.offsets[p + 1]]
+        assert (hs == 0).sum() == 1 and none.polygon(p)[np.flatnonzero(hs == 0)[0]] == v
         assert v in none.tips.tolist()
         np.testing.assert_array_equal(np.sort(none.tips), tips)
         for repair in ("max-area", "middle"):
@@ -331,8 +332,40 @@ def test_tree_walk_equals_the_jittable_polygon_walk(kind, n, repair):
     assert int(w.error) == 0
     N = int(w.size)
     np.testing.assert_array_equal(np.asarray(w.offsets)[: m.num_polygons + 1], m.offsets)
-    np.testing.assert_array_equal(np.asarray(w.vertices)[:N], m.vertices)
-    np.testing.assert_array_equal(np.asarray(w.half_edges)[:N], m.half_edges)
+    # the same cycles: `polygon_walk` starts each at its smallest half-edge id, `mesh` after its root's L
+    at = [m.offsets[i] + int(np.argmin(m.half_edges[m.offsets[i]: m.offsets[i + 1]])) for i in range(m.num_polygons)]
+    idx = np.concatenate([np.roll(np.arange(m.offsets[i], m.offsets[i + 1]), m.offsets[i] - at[i])
+                          for i in range(m.num_polygons)])
+    np.testing.assert_array_equal(np.asarray(w.half_edges)[:N], m.half_edges[idx])
+    np.testing.assert_array_equal(np.asarray(w.vertices)[:N], m.vertices[idx])
+
+
+@pytest.mark.parametrize("repair", REPAIRS)
+@pytest.mark.parametrize("kind,n", [("uniform", 400), ("clustered", 400), ("ear", 100), ("constrained", 400)])
+def test_walks_start_after_the_longest_edge_of_their_root(kind, n, repair):
+    """Polygon i is the tree of the i-th root (increasing id); its walk starts with the root's L, or after it."""
+    import jax.numpy as jnp
+
+    m = polygons(kind, n, repair)
+    p = m.triangulation
+    T = p.num_triangles
+    tris = np.asarray(p.triangles)
+    tw = ref.twins(tris)
+    fr = m.frontier
+    longest = np.asarray(lepp.longest_edges(jnp.asarray(p.points), jnp.asarray(tris)))
+    L = 3 * np.arange(T) + longest
+    # a root: its L is a polygon edge, or the smaller triangle of a terminal pair (L across is the partner's L)
+    roots = [t for t in range(T) if fr[L[t]] or (tw[L[t]] == L[tw[L[t]] // 3] and t < tw[L[t]] // 3)]
+    assert len(roots) == m.num_polygons
+    assert [int(m.polygon_of_triangle[r]) for r in roots] == list(range(m.num_polygons))
+    for i, r in enumerate(roots):
+        h = int(L[r])
+        if not fr[h]:  # the half-edge the walk would take after L: rotate clockwise about its end from next(L)
+            h = h - h % 3 + (h + 1) % 3
+            while not fr[h]:
+                g = tw[h]
+                h = g - g % 3 + (g + 1) % 3
+        assert m.half_edges[m.offsets[i]] == h, f"polygon {i}"
 
 
 def test_corrupt_twins_raise_mesh_error():

@@ -16,7 +16,8 @@ pointer jumping (Wyllie's list ranking), then scattered into CSR order:
 `lepp.mesh` instead walks the trees themselves on the host (`tree_walk`):
 with subtree sizes, every frontier half-edge's place in its polygon is a sum
 along its path from the root, so no list ranking is needed. Both give the
-same CSR arrays.
+same cycles, in the same CSR offsets; `tree_walk` starts each one after the
+longest half-edge of its root triangle rather than at its smallest id.
 """
 
 from __future__ import annotations
@@ -170,8 +171,13 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     and partner `s`, gives `seq(r) ++ seq(s)`. The trees are walked level by
     level from the roots (the depth is the longest Lepp, ~20 at 1e6 points):
     down to list the levels, up for subtree sizes, down again for every
-    frontier half-edge's slot. Finally every cycle is rotated to start at its
-    smallest half-edge id, as `polygon_walk` does.
+    frontier half-edge's slot.
+
+    So every cycle starts right after its root's `L`: with `L` itself when
+    it is frontier, else (a terminal pair) with the first half-edge of
+    `seq(r)`, which is the fan start of `next(L)`, the half-edge the walk
+    would take after `L`. (`polygon_walk` starts every cycle at its smallest
+    half-edge id instead; rotating to it cost ~45 ms of ~200 at 1e6 points.)
 
     **Arguments:** NumPy `links` `(T, 4)` int32 from `lepp._trees.tree_links`
     (cuts applied with `cut_links`), `triangles` `(T, 3)`, `longest` `(T,)`,
@@ -216,15 +222,5 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
         out[np.compress(edge, slots) & low] = np.compress(edge, x) ^ low
         sp = np.compress(link, slots)
     ok = ok and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
-    if ok and N:
-        # start every cycle at its smallest half-edge id
-        start, end = offsets[:-1], offsets[1:]
-        he = out.view(np.int32)[0::2]
-        lead = np.minimum.reduceat(he, start)
-        at = np.flatnonzero(he == np.repeat(lead, k)) - start
-        idx = np.arange(N, dtype=np.int64)
-        idx += np.repeat(at, k)
-        idx -= np.repeat(k, k) * (idx >= np.repeat(end, k))
-        out = out.take(idx)
     both = out.view(np.int32).reshape(-1, 2)
     return offsets, np.ascontiguousarray(both[:, 1]), np.ascontiguousarray(both[:, 0]), poly_of, ok

@@ -40,7 +40,13 @@ class PolygonMesh:
 
     - `points`: `(V, 2)` float, the triangulation's vertices (input order).
     - `offsets`: `(P + 1,)` int64 and `vertices`: `(N,)` int32: polygon `i`
-      is `vertices[offsets[i]:offsets[i + 1]]`, counter-clockwise.
+      is `vertices[offsets[i]:offsets[i + 1]]`, counter-clockwise. Every
+      polygon is a tree of triangles linked across their longest edges, and
+      polygon `i` is the tree of the `i`-th root triangle `r` (roots in
+      increasing id; of a terminal pair, the smaller). Its walk starts with
+      `r`'s longest half-edge `L` when that is a polygon edge, else with the
+      polygon edge the walk would take after `L` (the first frontier
+      half-edge clockwise around the end of `L` from `next(L)`).
     - `half_edges`: `(N,)` int32, the triangulation half-edge that each
       polygon edge is (from `vertices[k]` to the next vertex).
     - `polygon_of_triangle`: `(T,)` int32, polygon of every triangle.

@@ -109,7 +109,7 @@ def subtree_sums(levels, weights):
     for d in range(len(levels) - 1, -1, -1):
         link = levels[d][2]
         w = weights if np.isscalar(weights) else weights[d]
-        kids = np.zeros(link.size, np.result_type(w, np.int64))
+        kids = np.zeros(link.size, np.int32 if np.isscalar(w) and isinstance(w, int) else np.result_type(w, np.int64))
         if below is not None:
             np.place(kids, link, below)
         kids = kids.reshape(-1, 2)
