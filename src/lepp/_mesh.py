@@ -206,7 +206,11 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     if repair != "none":
         # barrier edges without tips first; pinches can be found once none is left
         origin = tris_np.reshape(-1)
-        _, start, on_boundary = pinch_candidates(*runs_j, bars, tris_np)
+        verts, start, on_boundary = pinch_candidates(*runs_j, bars, tris_np)
+        # a tip has one region-level frontier edge (and is interior): a pinch there needs 3 cuts at it
+        at_tip = np.zeros(points_np.shape[0], dtype=bool)
+        at_tip[rr.tips] = True
+        at_tip = at_tip[verts]
         bars = bars[bars < twins_np[bars]]
         while True:
             bar = find_barriers(bars, twins_np, parent_np)
@@ -214,7 +218,10 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
                 pairs = [(int(g // 3), int(twins_np[g] // 3), {int(origin[g]), int(origin[next_half_edge(g)])})
                          for g in bar]
             else:
-                pinches = find_pinches(start, on_boundary, twins_np, final, region_np, parent_np)
+                c = rr.cut_half_edges
+                ends = np.bincount(np.concatenate([origin[c], origin[next_half_edge(c)]]), minlength=points_np.shape[0])
+                maybe = ~at_tip | (ends[verts] >= 3)
+                pinches = find_pinches(start[maybe], on_boundary[maybe], twins_np, final, region_np, parent_np)
                 pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
                 if not pairs:
                     break

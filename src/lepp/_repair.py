@@ -444,24 +444,30 @@ def vertex_fans(start, on_boundary, twins, frontier) -> tuple[np.ndarray, np.nda
         go = (tw < nh) & (tw != start[idx])
         idx = idx[go]
         first[idx] = tw[go]
-    fans = np.full((n, 4), -1, dtype=np.int64)
+    W = 4
+    fans = np.full(n * W, -1, dtype=np.int64)  # (n, W) row-major, flat indices
     count = np.zeros(n, dtype=np.int64)
     boundary = np.zeros(n, dtype=bool)
     idx, x = np.arange(n), first
     while idx.size:
         f = frontier[x]
-        rows, c = idx[f], count[idx[f]]
-        if c.size and c.max() >= fans.shape[1]:
-            fans = np.concatenate([fans, np.full_like(fans, -1)], axis=1)
-        fans[rows, c] = x[f]
-        count[rows] += 1
+        rows = idx[f]
+        c = count[rows]
+        if c.size and c.max() >= W:
+            fans = np.concatenate([fans.reshape(n, W), np.full((n, W), -1, np.int64)], axis=1).reshape(-1)
+            W *= 2
+        fans[rows * W + c] = x[f]
+        count[rows] = c + 1
         tw = twins[x]
         end = tw >= nh
-        boundary[idx[end]] = True
-        y = next_half_edge(np.where(end, 0, tw))
-        go = ~end & (y != first[idx])
+        if end.any():
+            boundary[idx[end]] = True
+            go = ~end
+            tw, idx = tw[go], idx[go]
+        y = next_half_edge(tw)
+        go = y != first[idx]
         idx, x = idx[go], y[go]
-    return fans[:, : max(int(count.max(initial=1)), 1)], count, boundary
+    return fans.reshape(n, W)[:, : max(int(count.max(initial=1)), 1)], count, boundary
 
 
 def find_pinches(start, on_boundary, twins, frontier, region, parent) -> list[tuple[int, int]]:
@@ -489,8 +495,8 @@ def find_pinches(start, on_boundary, twins, frontier, region, parent) -> list[tu
     fans, c = fans[keep], c[keep]
     D = fans.shape[1]
     ok = fans >= 0
-    reg = np.where(ok, region[np.where(ok, fans, 0) // 3], -1)
-    dup = ((reg[:, :, None] == reg[:, None, :]) & ok[:, :, None] & ~np.eye(D, dtype=bool)).any(axis=(1, 2))
+    reg = np.sort(np.where(ok, region[np.where(ok, fans, 0) // 3], -1 - np.arange(D)), axis=1)  # padding: distinct
+    dup = (reg[:, 1:] == reg[:, :-1]).any(axis=1)
     fans, c = fans[dup], c[dup]
     if not fans.size:
         return []
