@@ -195,11 +195,11 @@ def pinch_candidates(code, many, candidates, triangles) -> tuple[np.ndarray, np.
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
     """Root of each of `nodes` in the forest `parent` (a root is its own parent)."""
-    r = nodes.copy()
+    r = np.asarray(nodes)
     while True:
         p = parent[r]
-        if np.array_equal(p, r):
-            return r
+        if (p == r).all():
+            return p
         r = p
 
 
@@ -404,17 +404,16 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
         up = parent[child]
         parent[child] = child
         cur, val = up, s
-        while cur.size:
-            np.subtract.at(sub, cur, val)
+        while cur.size:  # one cut per polygon: the paths up are disjoint, no repeated index
+            sub[cur] -= val
             nxt = parent[cur]
             keep = nxt != cur
             cur, val = nxt[keep], val[keep]
         cuts.append(he)
-        # a cut edge resolves its tip, and the tip at its far end if any
-        resolved = np.zeros(len(points), dtype=bool)
-        resolved[origin[he]] = True
-        resolved[origin[next_half_edge(he)]] = True
-        open_ &= ~resolved[tips]
+        # a cut edge resolves its tip, and the tip at its far end if any (tips are sorted)
+        ends = np.concatenate([origin[he], origin[next_half_edge(he)]])
+        at = np.minimum(np.searchsorted(tips, ends), tips.size - 1)
+        open_[at[tips[at] == ends]] = False
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
 
 
