@@ -175,8 +175,6 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     reg = find_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
     barrier_j, run_j = repair_candidates(tris, twins, frontier_j, reg.region)
-    links_j = tree_links(tris, twins, longest, frontier_j)
-    runs_j = vertex_runs(pts, tris, twins, run_j)  # on the device while the host repairs tips
     _check(reg.error, "region pointer jumping")
     labels_np = np.asarray(labels)
     region_np = np.asarray(reg.region)
@@ -189,6 +187,9 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     nh = twins_np.shape[0]
     frontier = np.asarray(frontier_j)
     bars = np.flatnonzero(np.asarray(barrier_j))
+    # dispatched only now: run beside the region kernels, they slowed them (XLA:CPU runs them concurrently)
+    links_j = tree_links(tris, twins, longest, frontier_j)
+    runs_j = vertex_runs(pts, tris, twins, run_j)  # on the device while the host repairs tips
     found = tips_at(bars, tris_np, twins_np, frontier)
     longest_np = np.asarray(longest)
     links = np.array(links_j)  # cut_links writes to it

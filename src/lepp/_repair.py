@@ -296,21 +296,27 @@ class TipFans:
 def tip_fans(twins: np.ndarray, parent: np.ndarray, barrier: np.ndarray) -> TipFans:
     """Clockwise candidate edges around every tip (`rot^-1(x) = next(twin(x))`)."""
     K = barrier.shape[0]
-    cols = []
+    cols, across = [], []  # candidate x per step, and twin(x) (the next step needs it anyway)
     x = barrier.copy()
+    g = twins[x]
     active = np.ones(K, dtype=bool)
     while True:
-        x = np.where(active, next_half_edge(twins[np.where(active, x, 0)]), -1)
+        x = np.where(active, next_half_edge(g), -1)
         active &= x != barrier
         if not active.any():
             break
-        cols.append(np.where(active, x, -1))
-    he = np.stack(cols, axis=1) if cols else np.full((K, 1), -1)
+        x = np.where(active, x, -1)
+        g = twins[np.where(active, x, 0)]
+        cols.append(x)
+        across.append(g)
+    if not cols:
+        return TipFans(np.full((K, 1), -1), np.full((K, 1), -1), np.zeros(K, np.int64))
+    he = np.stack(cols, axis=1)
     ok = he >= 0
-    t_here = np.where(ok, he // 3, 0)
-    t_next = np.where(ok, twins[np.where(ok, he, 0)] // 3, 0)
-    child = np.where(parent[t_here] == t_next, t_here, t_next)
-    child = np.where(ok, child, -1)
+    t_here = he[ok] // 3
+    t_next = np.stack(across, axis=1)[ok] // 3
+    child = np.full(he.shape, -1, dtype=np.int64)
+    child[ok] = np.where(parent[t_here] == t_next, t_here, t_next)
     return TipFans(he, child, ok.sum(axis=1))
 
 
