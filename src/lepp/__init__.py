@@ -93,7 +93,8 @@ __all__ = [
 
 from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, walk_successors
 from ._repair import RepairResult, find_tips, repair_barriers
-from ._mesh import MeshError, PolygonMesh, mesh
+from ._errors import MeshError
+from ._mesh import PolygonMesh, mesh
 
 __all__ += [
     "MULTIPLE_CYCLES",

@@ -499,12 +499,12 @@ def _run(argv: list[str] | None) -> int:
     ui.t_start = t_start
     ui.times["startup"] = startup
     cached = _enable_compilation_cache()
-    from ._mesh import MeshError
+    from ._errors import KernelError
 
     try:
         with _filter_xla_log() if cached else contextlib.nullcontext():
             return COMMANDS[args.command].run(args, ui) or 0
-    except (CLIError, ValueError, OSError, MeshError) as e:
+    except (CLIError, ValueError, OSError, KernelError) as e:  # MeshError is a KernelError
         msg = " ".join(str(e).split()) or type(e).__name__
         if isinstance(e, OSError) and e.filename and e.strerror:
             msg = f"{e.filename}: {e.strerror}"

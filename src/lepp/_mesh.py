@@ -14,6 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._boundary import tree_walk
+from ._errors import MeshError, raise_on_error
 from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions
@@ -22,16 +23,7 @@ from ._repair import (Criterion, find_barriers, find_pinches, pinch_candidates, 
 from ._trees import cut_links, tree_links
 from ._triangulation import Triangulation, fine_bucket_size
 
-__all__ = ["PolygonMesh", "mesh", "MeshError"]
-
-
-class MeshError(RuntimeError):
-    """A kernel reported an error code (the triangulation arrays are corrupt)."""
-
-
-def _check(code, what: str) -> None:
-    if int(code) != 0:
-        raise MeshError(f"{what} failed with error code {int(code)}: corrupt triangulation arrays?")
+__all__ = ["PolygonMesh", "mesh"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,7 +167,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     reg = find_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
     barrier_j, run_j = repair_candidates(tris, twins, frontier_j, reg.region)
-    _check(reg.error, "region pointer jumping")
+    raise_on_error(reg.error, "region pointer jumping", MeshError)
     labels_np = np.asarray(labels)
     region_np = np.asarray(reg.region)
     parent_np = np.asarray(reg.parent)
