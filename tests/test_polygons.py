@@ -385,3 +385,15 @@ def test_corrupt_twins_raise_mesh_error():
     tw[3 * t + (longest[t] + 1) % 3] = 3 * c + longest[c]
     with pytest.raises(lepp.MeshError):
         lepp.mesh(dataclasses.replace(tri, twins=tw))
+
+
+@pytest.mark.slow  # ~10 s: run with -m slow
+def test_every_polygon_simple_at_1e6_seed_1():
+    """A pinch the first-session repair missed (it narrowed the pinch search to the regions
+    just cut once a barrier had been found): 1e6 uniform points, seed 1, left one polygon
+    touching itself. Every polygon must be simple (no repeated vertex)."""
+    pts = np.random.default_rng(1).random((10**6, 2))
+    m = lepp.mesh(pts)
+    poly = np.repeat(np.arange(m.num_polygons), np.diff(m.offsets)).astype(np.int64)
+    _, counts = np.unique(poly * len(pts) + m.vertices, return_counts=True)
+    assert counts.max() == 1
