@@ -603,21 +603,26 @@ class Triangulation:
         if num_triangles < T or nV < V:
             raise ValueError("cannot pad to a smaller size")
         nh_new = 3 * num_triangles
-        # filled in place (one write per element; concatenations cost 2x at 1e6)
-        tw = np.full(nh_new, nh_new, dtype=np.int32)
+        # filled in place (one write per element; concatenations cost 2x at 1e6), in
+        # 64-byte aligned buffers, which `jnp.asarray` copies ~4x faster on CPU
+        tw = _aligned_empty(nh_new, np.int32)
         head = tw[: 3 * T]
         head[:] = np.asarray(self.twins)
         np.putmask(head, head == 3 * T, nh_new)
-        tris = np.zeros((num_triangles, 3), dtype=np.int32)
+        tw[3 * T :] = nh_new
+        tris = _aligned_empty((num_triangles, 3), np.int32)
         tris[:T] = np.asarray(self.triangles)
+        tris[T:] = 0
         src = np.asarray(self.points)
-        pts = np.empty((nV, 2), dtype=src.dtype)
+        pts = _aligned_empty((nV, 2), src.dtype)
         pts[:V] = src
         pts[V:] = src[0]
-        valid = np.zeros(num_triangles, dtype=bool)
+        valid = _aligned_empty(num_triangles, bool)
         valid[:T] = np.asarray(self.valid)
-        con = np.zeros(nh_new, dtype=bool)
+        valid[T:] = False
+        con = _aligned_empty(nh_new, bool)
         con[: 3 * T] = np.asarray(self.constrained)
+        con[3 * T :] = False
         return Triangulation(pts, tris, tw, valid, con)
 
     def with_constraints(self, segments) -> "Triangulation":
@@ -721,6 +726,21 @@ def _spread_bits16(v: np.ndarray) -> np.ndarray:
     v = (v | (v << 4)) & 0x0F0F0F0F
     v = (v | (v << 2)) & 0x33333333
     return (v | (v << 1)) & 0x55555555
+
+
+def _aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:
+    """An uninitialised array whose data starts on an `align`-byte boundary (host).
+
+    NumPy aligns large buffers to 16 bytes only; `jnp.asarray` of a 30 MB
+    int32 array takes ~19 ms from such a buffer and ~5 ms from a 64-byte
+    aligned one (XLA:CPU copies it faster).
+    """
+    dtype = np.dtype(dtype)
+    shape = (shape,) if np.isscalar(shape) else tuple(shape)
+    size = int(np.prod(shape)) * dtype.itemsize
+    raw = np.empty(size + align, dtype=np.uint8)
+    start = -raw.ctypes.data % align
+    return raw[start : start + size].view(dtype).reshape(shape)
 
 
 def bucket_size(n: int, minimum: int = 64) -> int:
