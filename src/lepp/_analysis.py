@@ -65,15 +65,17 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     """
     pts = jnp.asarray(tri.points)
     tris = jnp.asarray(tri.triangles)
-    twins = jnp.asarray(tri.twins)
-    cut = jnp.asarray(tri.region_twins())
+    tw_np, cut_np = np.asarray(tri.twins), tri.region_twins()
+    twins = jnp.asarray(tw_np)
+    cut = twins if cut_np is tw_np else jnp.asarray(cut_np)  # one transfer when nothing is constrained
     longest = longest_edges(pts, tris)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, jnp.asarray(tri.valid))
-    raise_on_error(reg.error, "region pointer jumping")
+    # every stage is dispatched before the host first waits on an error code
     area = region_areas(pts, tris, reg.region)
     perim = region_perimeters(pts, tris, labels, reg.region)
     ntri = region_triangle_counts(reg.region)
+    raise_on_error(reg.error, "region pointer jumping")
     if vertex_counts:
         nver, err = region_vertex_counts(pts, tris, twins, labels, reg.region)
         raise_on_error(err, "vertex counting")

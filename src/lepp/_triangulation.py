@@ -150,7 +150,7 @@ def _as_triangles(triangles, num_points: int) -> np.ndarray:
         )
     if num_points > np.iinfo(np.int32).max // 4:
         raise ValueError("too many points for int32 indices")
-    tris = tris.astype(np.int32)
+    tris = _aligned_copy(tris, np.int32)
     rep = (tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])
     if rep.any():
         t = int(np.flatnonzero(rep)[0])
@@ -173,7 +173,7 @@ def _orient_ccw(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarr
         )
     cw = area2 < 0
     if cw.any():
-        tris = tris.copy()
+        tris = _aligned_copy(tris)
         tris[cw, 1], tris[cw, 2] = tris[cw, 2].copy(), tris[cw, 1].copy()
     return tris, cw
 
@@ -247,7 +247,8 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
             f"({a[h1]}, {b[h1]}) in the same direction: they overlap"
         )
     h1, h2 = order[:-1][same], order[1:][same]
-    twins = np.full(nh, nh, dtype=np.int32)
+    twins = _aligned_empty(nh, np.int32)
+    twins.fill(nh)
     twins[h1] = h2
     twins[h2] = h1
     return twins
@@ -295,7 +296,7 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
     if not (found | ~inner).all() or not (tw.take(tw) == h).all():
         _explain_bad_neighbors(tris, nbh, inner, tw, h)
     tw[~inner] = nh
-    return tw
+    return _aligned_copy(tw)
 
 
 def _explain_bad_neighbors(tris, nbh, inner, tw, h) -> None:
@@ -741,6 +742,13 @@ def _aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:
     raw = np.empty(size + align, dtype=np.uint8)
     start = -raw.ctypes.data % align
     return raw[start : start + size].view(dtype).reshape(shape)
+
+
+def _aligned_copy(a: np.ndarray, dtype=None) -> np.ndarray:
+    """A copy of `a` (cast to `dtype`) in a 64-byte aligned buffer (see `_aligned_empty`)."""
+    out = _aligned_empty(a.shape, a.dtype if dtype is None else dtype)
+    np.copyto(out, a, casting="unsafe")
+    return out
 
 
 def bucket_size(n: int, minimum: int = 64) -> int:
