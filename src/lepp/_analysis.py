@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import jax.numpy as jnp
 import numpy as np
 
 from ._errors import raise_on_error
@@ -63,14 +62,10 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     **Returns:** a `RegionAnalysis`. Not jittable (it trims to the dynamic
     number of regions); the stages it calls are.
     """
-    pts = jnp.asarray(tri.points)
-    tris = jnp.asarray(tri.triangles)
-    tw_np, cut_np = np.asarray(tri.twins), tri.region_twins()
-    twins = jnp.asarray(tw_np)
-    cut = twins if cut_np is tw_np else jnp.asarray(cut_np)  # one transfer when nothing is constrained
+    pts, tris, twins, cut, valid_j = tri.device_arrays()
     longest = longest_edges(pts, tris)
     labels = edge_labels(longest, cut)
-    reg = find_regions(longest, cut, jnp.asarray(tri.valid))
+    reg = find_regions(longest, cut, valid_j)
     # every stage is dispatched before the host first waits on an error code
     area = region_areas(pts, tris, reg.region)
     perim = region_perimeters(pts, tris, labels, reg.region)

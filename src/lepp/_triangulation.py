@@ -604,27 +604,17 @@ class Triangulation:
         if num_triangles < T or nV < V:
             raise ValueError("cannot pad to a smaller size")
         nh_new = 3 * num_triangles
-        # filled in place (one write per element; concatenations cost 2x at 1e6), in
-        # 64-byte aligned buffers, which `jnp.asarray` copies ~4x faster on CPU
-        tw = _aligned_empty(nh_new, np.int32)
+        tw = _padded(self.twins, nh_new, nh_new)
         head = tw[: 3 * T]
-        head[:] = np.asarray(self.twins)
-        np.putmask(head, head == 3 * T, nh_new)
-        tw[3 * T :] = nh_new
-        tris = _aligned_empty((num_triangles, 3), np.int32)
-        tris[:T] = np.asarray(self.triangles)
-        tris[T:] = 0
-        src = np.asarray(self.points)
-        pts = _aligned_empty((nV, 2), src.dtype)
-        pts[:V] = src
-        pts[V:] = src[0]
-        valid = _aligned_empty(num_triangles, bool)
-        valid[:T] = np.asarray(self.valid)
-        valid[T:] = False
-        con = _aligned_empty(nh_new, bool)
-        con[: 3 * T] = np.asarray(self.constrained)
-        con[3 * T :] = False
-        return Triangulation(pts, tris, tw, valid, con)
+        np.putmask(head, head == 3 * T, nh_new)  # the boundary sentinel moves to 3 * num_triangles
+        points = np.asarray(self.points)
+        return Triangulation(
+            _padded(points, nV, points[0]),
+            _padded(self.triangles, num_triangles, 0),
+            tw,
+            _padded(self.valid, num_triangles, False),
+            _padded(self.constrained, nh_new, False),
+        )
 
     def with_constraints(self, segments) -> "Triangulation":
         """Mark the edges listed in `segments` (`(S, 2)` vertex pairs) as constrained.
@@ -642,6 +632,19 @@ class Triangulation:
             raise ValueError(f"segment {seg[i].tolist()} is not an edge of the triangulation")
         con = np.asarray(self.constrained) | np.isin(key, skey)
         return dataclasses.replace(self, constrained=con)
+
+    def device_arrays(self):
+        """`(points, triangles, twins, region_twins, valid)` as JAX arrays, for the kernels.
+
+        When nothing is constrained, `region_twins` is the twins array itself
+        and crosses to the device once (a 3T int32 transfer is ~14 ms at 1e6).
+        """
+        import jax.numpy as jnp
+
+        tw, cut = np.asarray(self.twins), self.region_twins()
+        twins = jnp.asarray(tw)
+        return (jnp.asarray(self.points), jnp.asarray(self.triangles), twins,
+                twins if cut is tw else jnp.asarray(cut), jnp.asarray(self.valid))
 
     def region_twins(self) -> np.ndarray:
         """Twins with constrained half-edges cut (set to the boundary sentinel).
@@ -748,6 +751,19 @@ def _aligned_copy(a: np.ndarray, dtype=None) -> np.ndarray:
     """A copy of `a` (cast to `dtype`) in a 64-byte aligned buffer (see `_aligned_empty`)."""
     out = _aligned_empty(a.shape, a.dtype if dtype is None else dtype)
     np.copyto(out, a, casting="unsafe")
+    return out
+
+
+def _padded(a, n: int, fill) -> np.ndarray:
+    """`a` extended along axis 0 to `n` rows of `fill`, in a 64-byte aligned buffer.
+
+    Filled in place (one write per element; concatenations cost 2x at 1e6),
+    aligned because `jnp.asarray` copies such buffers ~4x faster on CPU.
+    """
+    a = np.asarray(a)
+    out = _aligned_empty((n,) + a.shape[1:], a.dtype)
+    out[: a.shape[0]] = a
+    out[a.shape[0] :] = fill
     return out
 
 
