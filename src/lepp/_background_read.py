@@ -23,19 +23,18 @@ from __future__ import annotations
 
 import mmap
 import os
-import re
 import signal
 import sys
 from typing import Callable
 
 import numpy as np
 
+from ._triangle_io import _COMMENT
 from ._triangulation import Triangulation
 
 __all__ = ["read_triangle_files", "VertexText"]
 
 _DEFAULT_MIN_TRIANGLES = 100_000
-_COMMENT = re.compile(rb"#[^\n]*")
 
 
 def _header(path: str, count: int) -> list[int] | None:
@@ -215,8 +214,8 @@ def _child_main(w: int, node: str, ele: str, shared: mmap.mmap, sizes, text: mma
             _send(w, b"fallback")
             return
         offset = 0
-        for a, n in zip(arrays, sizes):
-            shared[offset : offset + n] = np.ascontiguousarray(a).tobytes()
+        for a, n in zip(arrays, sizes):  # one copy each, straight into the shared buffer
+            np.frombuffer(shared, a.dtype, a.size, offset).reshape(a.shape)[...] = a
             offset += n
     except ValueError as e:
         _send(w, b"error:" + str(e).encode("utf-8", "replace"))
