@@ -142,6 +142,51 @@ def test_from_arrays_flips_clockwise_triangles():
     np.testing.assert_array_equal(a.twins, b.twins)
 
 
+def _from_arrays_both_ways(monkeypatch, *args, **kw):
+    """`from_arrays` with its twins thread forced on and forced off: results, or error messages."""
+    import lepp._triangulation as lt
+
+    out = []
+    for threshold in (1, 1 << 62):
+        monkeypatch.setattr(lt, "_THREADED_TWINS_MIN", threshold)
+        try:
+            out.append(lepp.Triangulation.from_arrays(*args, **kw))
+        except ValueError as e:
+            out.append(str(e))
+    return out
+
+
+@pytest.mark.parametrize("neighbors", [False, True])
+def test_from_arrays_twins_thread_changes_nothing(monkeypatch, neighbors):
+    """Twins built in a second thread for the triangles as given; thrown away when some are clockwise."""
+    pts, tris = tg.delaunay(np.random.default_rng(7).random((1500, 2)))
+    assert len(tris) > 2048
+    nb = Delaunay(pts).neighbors if neighbors else None
+    if neighbors:
+        tris = Delaunay(pts).simplices
+        ccw = tg.signed_areas(pts, tris) > 0
+        tris[~ccw], nb[~ccw] = tris[~ccw][:, ::-1], nb[~ccw][:, ::-1]  # all counter-clockwise
+    late = np.zeros(len(tris), dtype=bool)
+    late[1500::7] = True  # clockwise only after the 1024 triangles that from_arrays samples
+    mixed, mixed_nb = tris.copy(), None if nb is None else nb.copy()
+    mixed[late] = mixed[late][:, ::-1]
+    if nb is not None:
+        mixed_nb[late] = mixed_nb[late][:, ::-1]
+    for t, n in ((tris, nb), (mixed, mixed_nb)):
+        threaded, serial = _from_arrays_both_ways(monkeypatch, pts, t, n)
+        check_valid(threaded, pts)
+        np.testing.assert_array_equal(threaded.triangles, serial.triangles)
+        np.testing.assert_array_equal(threaded.twins, serial.twins)
+    # errors: the same message either way, orientation problems before twin problems
+    dup = np.concatenate([tris, tris[:1]])  # edges shared by three triangles
+    threaded, serial = _from_arrays_both_ways(monkeypatch, pts, dup)
+    assert isinstance(threaded, str) and threaded == serial and "more than two triangles" in threaded
+    line = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
+    both = np.concatenate([tris, tris[:1], [[len(pts), len(pts) + 1, len(pts) + 2]]])
+    threaded, serial = _from_arrays_both_ways(monkeypatch, np.concatenate([pts, line + 5.0]), both)
+    assert isinstance(threaded, str) and threaded == serial and "zero area" in threaded
+
+
 def test_from_arrays_accepts_integer_valued_float_indices_and_lists():
     pts = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
     a = lepp.Triangulation.from_arrays(pts, [[0, 1, 2], [0, 2, 3]])

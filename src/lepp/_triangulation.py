@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import threading
 from typing import Literal
 
 import jax
@@ -113,15 +114,20 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
     raise ValueError(f"unknown triangulation method {method!r}; use 'triangle' or 'scipy'")
 
 
-def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """Twice the signed area of every triangle, float64 (host)."""
-    # x and y gathered apart with `take` (~4x faster than pts[tris]), then
-    # in-place arithmetic: half the time of the expression with temporaries
+def _corner_coordinates(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, ...]:
+    """`(xa, xb, xc, ya, yb, yc)`: the corners' coordinates, six `(T,)` float64 arrays (host).
+
+    x and y are gathered apart with `take` (~4x faster than `pts[tris]`).
+    """
     x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
     y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
-    i, j, k = (tris[:, c].astype(np.intp) for c in range(3))
-    xa, xb, xc = x.take(i), x.take(j), x.take(k)
-    ya, yb, yc = y.take(i), y.take(j), y.take(k)
+    cols = [tris[:, c].astype(np.intp) for c in range(3)]
+    return tuple(x.take(c) for c in cols) + tuple(y.take(c) for c in cols)
+
+
+def _double_areas(xa, xb, xc, ya, yb, yc) -> np.ndarray:
+    """Twice the signed area from `_corner_coordinates`; overwrites `xb, xc, yb, yc` (in place:
+    half the time of the expression with temporaries)."""
     xb -= xa
     xc -= xa
     yb -= ya
@@ -130,6 +136,64 @@ def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
     yb *= xc
     xb -= yb
     return xb
+
+
+def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """Twice the signed area of every triangle, float64 (host)."""
+    return _double_areas(*_corner_coordinates(pts, tris))
+
+
+def _ray_crossings(tris: np.ndarray, ys, num_points: int) -> np.ndarray:
+    """Corner wedges crossed by the ray `+x` from their own vertex, counted per vertex, `(V,)` int64.
+
+    `ys`: the corners' y, as `_corner_coordinates` gives them. Corner `j`'s
+    wedge runs counter-clockwise from the next vertex `u` to the previous
+    vertex `w`; it crosses the ray iff `u_y <= y < w_y`. Around an interior
+    vertex of an embedded triangulation the count is its winding number, 1.
+    """
+    hits = [tris[:, j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)]
+    return np.bincount(np.concatenate(hits), minlength=num_points)
+
+
+class _Beside:
+    """`fn()` in a second thread while the caller goes on; `result()` joins it.
+
+    NumPy's sorts, gathers and ufunc loops release the GIL, so two of them run
+    on two cores. With `threaded=False` (small inputs: a thread costs more
+    than it saves) `fn` runs at `result()`. Exceptions surface at `result()`.
+    A plain thread per call, not a pool: the CLI forks, and a pool's idle
+    worker would not exist in the child.
+    """
+
+    def __init__(self, fn, threaded: bool):
+        self._fn, self._out, self._thread = fn, None, None
+        if threaded:
+            self._thread = threading.Thread(target=self._run, daemon=True)
+            self._thread.start()
+
+    def _run(self):
+        try:
+            self._out = (True, self._fn())
+        except BaseException as e:  # handed to result()
+            self._out = (False, e)
+
+    def result(self):
+        if self._thread is None:
+            return self._fn()
+        self._thread.join()
+        ok, value = self._out
+        if not ok:
+            raise value
+        return value
+
+    def wait(self) -> None:
+        """Let a thread that is no longer needed finish (it would compete for the cores)."""
+        if self._thread is not None:
+            self._thread.join()
+
+
+# from this many triangles on, from_arrays builds twins in a second thread
+_THREADED_TWINS_MIN = 1 << 15
 
 
 def _as_triangles(triangles, num_points: int) -> np.ndarray:
@@ -161,9 +225,8 @@ def _as_triangles(triangles, num_points: int) -> np.ndarray:
     return tris
 
 
-def _orient_ccw(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _orient_ccw(tris: np.ndarray, area2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Flip clockwise triangles; reject zero-area ones. Returns (triangles, flipped mask)."""
-    area2 = _signed_double_areas(pts, tris)
     zero = area2 == 0
     if zero.any():
         t = int(np.flatnonzero(zero)[0])
@@ -327,7 +390,7 @@ def _check_manifold_vertices(tris: np.ndarray, twins: np.ndarray, num_points: in
         )
 
 
-def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> None:
+def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray, crossings: np.ndarray) -> None:
     """Reject triangulations that overlap without sharing an edge (host, NumPy).
 
     1. Around every interior vertex the triangles must wind exactly once: the
@@ -343,14 +406,6 @@ def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray) -> Non
     V = pts.shape[0]
     p = pts.astype(np.float64)
     v = tris.reshape(-1)
-    # corner j of every triangle: wedge from its vertex towards the next (u) and
-    # the previous (w) vertex; it crosses the ray +x iff u_y <= 0 < w_y
-    cols = [np.ascontiguousarray(tris[:, j]) for j in range(3)]
-    y = np.ascontiguousarray(p[:, 1])
-    ys = [y.take(c) for c in cols]
-    hits = [cols[j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)]
-    crossings = np.bincount(np.concatenate(hits), minlength=V)
-    del ys, hits
     boundary_he = np.flatnonzero(twins >= nh)
     on_boundary = np.zeros(V, dtype=bool)
     on_boundary[v[boundary_he]] = True
@@ -532,16 +587,36 @@ class Triangulation:
         neighbours and non-manifold vertices.
         """
         pts = _as_points(points)
-        tris = _as_triangles(triangles, pts.shape[0])
-        tris, flipped = _orient_ccw(pts, tris)
-        if neighbors is None:
-            twins = build_twins(tris, pts.shape[0])
-        else:
-            twins = twins_from_neighbors(tris, neighbors, flipped)
-        _check_manifold_vertices(tris, twins, pts.shape[0])
-        if check_overlap:
-            _check_embedded(pts, tris, twins)
+        V = pts.shape[0]
+        tris = _as_triangles(triangles, V)
         T = tris.shape[0]
+
+        def twins_of(t, flipped):
+            return build_twins(t, V) if neighbors is None else twins_from_neighbors(t, neighbors, flipped)
+
+        def corner_scan(t):  # signed areas and, for the overlap check, ray crossings: one gather of the corners
+            corners = _corner_coordinates(pts, t)
+            crossings = _ray_crossings(t, corners[3:], V) if check_overlap else None
+            return _double_areas(*corners), crossings
+
+        # twins in a second thread beside the corner scan, for the triangles as
+        # given: right unless some are clockwise (none in Triangle's output, a
+        # sample tells Qhull's apart)
+        threaded = T >= _THREADED_TWINS_MIN and bool((_signed_double_areas(pts, tris[:1024]) > 0).all())
+        guess = _Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threaded=threaded)
+        try:
+            area2, crossings = corner_scan(tris)
+            tris, flipped = _orient_ccw(tris, area2)
+        finally:
+            guess.wait()
+        if flipped.any():
+            twins = twins_of(tris, flipped)
+            crossings = corner_scan(tris)[1]
+        else:
+            twins = guess.result()
+        _check_manifold_vertices(tris, twins, V)
+        if check_overlap:
+            _check_embedded(pts, tris, twins, crossings)
         tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
         return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
 
