@@ -368,9 +368,28 @@ def test_walks_start_after_the_longest_edge_of_their_root(kind, n, repair):
         assert m.half_edges[m.offsets[i]] == h, f"polygon {i}"
 
 
-def test_corrupt_twins_raise_mesh_error():
+@pytest.mark.parametrize("repair", ["max-area", "none"])
+@pytest.mark.parametrize("kind,n", [("uniform", 400), ("ear", 100), ("constrained", 400)])
+def test_tree_walk_in_two_threads_changes_nothing(monkeypatch, kind, n, repair):
+    """Large inputs walk two halves of the polygons in two threads: the same arrays as one thread."""
+    import lepp._boundary as lb
+
+    out = []
+    for threshold in (1, 1 << 62):
+        monkeypatch.setattr(lb, "_THREADED_WALK_MIN", threshold)
+        out.append(lepp.mesh(case(kind, n), repair=repair))
+    for name in ("offsets", "vertices", "half_edges", "polygon_of_triangle"):
+        np.testing.assert_array_equal(getattr(out[0], name), getattr(out[1], name))
+
+
+@pytest.mark.parametrize("threaded", [False, True])
+def test_corrupt_twins_raise_mesh_error(monkeypatch, threaded):
     """A frontier half-edge whose twin points at another triangle's longest edge: that triangle gets two parents."""
     import dataclasses
+
+    import lepp._boundary as lb
+
+    monkeypatch.setattr(lb, "_THREADED_WALK_MIN", 1 if threaded else 1 << 62)
 
     import jax.numpy as jnp
 

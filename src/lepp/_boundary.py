@@ -29,6 +29,7 @@ import numpy as np
 
 from ._fans import fan_starts, next_half_edge
 from ._pointer_jumping import max_rounds
+from ._threads import side_by_side
 from ._trees import subtree_sums, tree_levels
 
 __all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "tree_walk", "MULTIPLE_CYCLES"]
@@ -171,7 +172,9 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     and partner `s`, gives `seq(r) ++ seq(s)`. The trees are walked level by
     level from the roots (the depth is the longest Lepp, ~20 at 1e6 points):
     down to list the levels, up for subtree sizes, down again for every
-    frontier half-edge's slot.
+    frontier half-edge's slot. With many polygons, each half of them is
+    walked by its own thread (`lepp._threads`): the up passes side by side,
+    one prefix sum of the polygon sizes, then the down passes side by side.
 
     So every cycle starts right after its root's `L`: with `L` itself when
     it is frontier, else (a terminal pair) with the first half-edge of
@@ -191,27 +194,54 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     valid triangle once (corrupt arrays). Not jittable.
     """
     T = links.shape[0]
-    P = roots.size
     pairs = np.ascontiguousarray(links).view(np.int64)  # (T, 2): x | v << 32 for e1, e2
-    roots = roots.astype(np.int64)
+    # two halves of the polygons, each walked by one thread (NumPy releases the GIL)
+    threaded = roots.size >= _THREADED_WALK_MIN
+    batches = np.array_split(roots.astype(np.int64), 2 if threaded else 1)
+    ups = side_by_side([lambda b=b: _tree_sizes(pairs, b, longest, twins, frontier, T) for b in batches], threaded)
+    offsets = np.zeros(roots.size + 1, np.int64)
+    np.cumsum(np.concatenate([up[0] for up in ups]), out=offsets[1:])
+    out = np.empty(int(offsets[-1]), np.int64)  # half-edge | vertex << 32
+    poly_of = np.full(T, T, np.int32)
+    firsts = np.cumsum([0] + [b.size for b in batches])
+    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, out, poly_of)
+                  for up, f in zip(ups, firsts)], threaded)
+    seen = sum(up[-2] for up in ups)
+    ok = all(up[-1] for up in ups) and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
+    both = out.view(np.int32).reshape(-1, 2)
+    return offsets, np.ascontiguousarray(both[:, 1]), np.ascontiguousarray(both[:, 0]), poly_of, ok
+
+
+# from this many polygons on, tree_walk runs in two threads
+_THREADED_WALK_MIN = 1 << 13
+
+
+def _tree_sizes(pairs, roots, longest, twins, frontier, limit):
+    """Up pass of `tree_walk` for one batch of roots: `(k, L, own, paired, levels, firsts, size0, seen, ok)`,
+    where `k` `(P,)` is every polygon's number of edges."""
     L = 3 * roots + longest[roots]
     own = frontier[L]
     paired = np.flatnonzero(~own)
-    levels, seen, ok = tree_levels(pairs, np.concatenate([roots, twins[L[paired]] // 3]), T)
+    levels, seen, ok = tree_levels(pairs, np.concatenate([roots, twins[L[paired]] // 3]), limit)
     sizes, firsts = subtree_sums(levels, 1)
     size0 = sizes[0]
+    P = roots.size
     k = size0[:P] + 2
     k[paired] += size0[P:]
-    offsets = np.zeros(P + 1, np.int64)
-    np.cumsum(k, out=offsets[1:])
-    N = int(offsets[-1])
-    out = np.empty(N, np.int64)  # half-edge | vertex << 32
-    out[offsets[:-1][own]] = L[own] | (triangles.reshape(-1)[L[own]].astype(np.int64) << 32)
-    poly_of = np.full(T, T, np.int32)
+    return k, L, own, paired, levels, firsts, size0, seen, ok
+
+
+def _tree_slots(up, offsets, first, triangles, out, poly_of) -> None:
+    """Down pass of `tree_walk` for the batch `_tree_sizes` measured, its polygons numbered from
+    `first`: writes their slots of `out` and `poly_of`."""
+    k, L, own, paired, levels, firsts, size0, _, _ = up
+    P = k.size
+    start = offsets[first : first + P]
+    out[start[own]] = L[own] | (triangles.reshape(-1)[L[own]].astype(np.int64) << 32)
     # down: slot | polygon << 32 of every half-edge (frontier: written; link: the child's first)
     low = np.int64(0xFFFFFFFF)  # also flips ~x in the low half back to the frontier half-edge id
-    sp = np.concatenate([offsets[:-1] + own, offsets[paired] + size0[:P][paired] + 1])
-    sp |= np.concatenate([np.arange(P), paired]) << 32
+    sp = np.concatenate([start + own, start[paired] + size0[:P][paired] + 1])
+    sp |= (np.concatenate([np.arange(P), paired]) + first) << 32
     for (cur, x, link), s1 in zip(levels, firsts):
         poly_of[cur] = sp >> 32
         slots = np.empty((cur.size, 2), np.int64)
@@ -221,6 +251,3 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
         edge = ~link
         out[np.compress(edge, slots) & low] = np.compress(edge, x) ^ low
         sp = np.compress(link, slots)
-    ok = ok and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
-    both = out.view(np.int32).reshape(-1, 2)
-    return offsets, np.ascontiguousarray(both[:, 1]), np.ascontiguousarray(both[:, 0]), poly_of, ok

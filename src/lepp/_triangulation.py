@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import threading
 from typing import Literal
 
 import jax
 import numpy as np
 
 from ._fans import next_half_edge, prev_half_edge
+from ._threads import Beside
 
 __all__ = ["Triangulation"]
 
@@ -153,43 +153,6 @@ def _ray_crossings(tris: np.ndarray, ys, num_points: int) -> np.ndarray:
     """
     hits = [tris[:, j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)]
     return np.bincount(np.concatenate(hits), minlength=num_points)
-
-
-class _Beside:
-    """`fn()` in a second thread while the caller goes on; `result()` joins it.
-
-    NumPy's sorts, gathers and ufunc loops release the GIL, so two of them run
-    on two cores. With `threaded=False` (small inputs: a thread costs more
-    than it saves) `fn` runs at `result()`. Exceptions surface at `result()`.
-    A plain thread per call, not a pool: the CLI forks, and a pool's idle
-    worker would not exist in the child.
-    """
-
-    def __init__(self, fn, threaded: bool):
-        self._fn, self._out, self._thread = fn, None, None
-        if threaded:
-            self._thread = threading.Thread(target=self._run, daemon=True)
-            self._thread.start()
-
-    def _run(self):
-        try:
-            self._out = (True, self._fn())
-        except BaseException as e:  # handed to result()
-            self._out = (False, e)
-
-    def result(self):
-        if self._thread is None:
-            return self._fn()
-        self._thread.join()
-        ok, value = self._out
-        if not ok:
-            raise value
-        return value
-
-    def wait(self) -> None:
-        """Let a thread that is no longer needed finish (it would compete for the cores)."""
-        if self._thread is not None:
-            self._thread.join()
 
 
 # from this many triangles on, from_arrays builds twins in a second thread
@@ -603,7 +566,7 @@ class Triangulation:
         # given: right unless some are clockwise (none in Triangle's output, a
         # sample tells Qhull's apart)
         threaded = T >= _THREADED_TWINS_MIN and bool((_signed_double_areas(pts, tris[:1024]) > 0).all())
-        guess = _Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threaded=threaded)
+        guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threaded=threaded)
         try:
             area2, crossings = corner_scan(tris)
             tris, flipped = _orient_ccw(tris, area2)
