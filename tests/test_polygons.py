@@ -12,6 +12,7 @@ the regions and their walks; walks equal a geometric (angle-sorted) walk; the
 structured-grid oracle; a barrier-edge tip at the very start of a walk.
 """
 
+import dataclasses
 import functools
 import zlib
 
@@ -368,28 +369,35 @@ def test_walks_start_after_the_longest_edge_of_their_root(kind, n, repair):
         assert m.half_edges[m.offsets[i]] == h, f"polygon {i}"
 
 
-@pytest.mark.parametrize("repair", ["max-area", "none"])
-@pytest.mark.parametrize("kind,n", [("uniform", 400), ("ear", 100), ("constrained", 400)])
-def test_tree_walk_in_two_threads_changes_nothing(monkeypatch, kind, n, repair):
-    """Large inputs walk two halves of the polygons in two threads: the same arrays as one thread."""
+def _threads(monkeypatch, on: bool) -> None:
+    """Force the host's second threads (`lepp._threads`) on for every input size, or off."""
     import lepp._boundary as lb
+    import lepp._mesh as lm
+    import lepp._repair as lr
 
+    for module, name in ((lb, "_THREADED_WALK_MIN"), (lr, "_THREADED_REPAIR_MIN"), (lm, "_THREADED_PINCH_MIN")):
+        monkeypatch.setattr(module, name, 1 if on else 1 << 62)
+
+
+@pytest.mark.parametrize("repair", REPAIRS)
+@pytest.mark.parametrize("kind,n", [("uniform", 3000), ("ear", 100), ("constrained", 400)])
+def test_threads_change_nothing(monkeypatch, kind, n, repair):
+    """Large inputs walk two halves of the polygons in two threads, and list tip fans and pinch
+    candidates beside other repair work: the same mesh as one thread."""
     out = []
-    for threshold in (1, 1 << 62):
-        monkeypatch.setattr(lb, "_THREADED_WALK_MIN", threshold)
+    for on in (True, False):
+        _threads(monkeypatch, on)
         out.append(lepp.mesh(case(kind, n), repair=repair))
-    for name in ("offsets", "vertices", "half_edges", "polygon_of_triangle"):
-        np.testing.assert_array_equal(getattr(out[0], name), getattr(out[1], name))
+    assert out[0].num_tips > 0 or kind != "uniform"
+    for f in dataclasses.fields(lepp.PolygonMesh):
+        if isinstance(getattr(out[0], f.name), np.ndarray):
+            np.testing.assert_array_equal(getattr(out[0], f.name), getattr(out[1], f.name), err_msg=f.name)
 
 
 @pytest.mark.parametrize("threaded", [False, True])
 def test_corrupt_twins_raise_mesh_error(monkeypatch, threaded):
     """A frontier half-edge whose twin points at another triangle's longest edge: that triangle gets two parents."""
-    import dataclasses
-
-    import lepp._boundary as lb
-
-    monkeypatch.setattr(lb, "_THREADED_WALK_MIN", 1 if threaded else 1 << 62)
+    _threads(monkeypatch, threaded)
 
     import jax.numpy as jnp
 

@@ -18,6 +18,7 @@ from ._errors import MeshError, raise_on_error
 from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions
+from ._threads import Beside
 from ._repair import (Criterion, find_barriers, find_pinches, pinch_candidates, repair_barriers, repair_candidates,
                       separate, tips_at, vertex_runs)
 from ._trees import cut_links, tree_links
@@ -118,6 +119,10 @@ class PolygonMesh:
         }
 
 
+# from this many tips on, mesh lists the pinch candidates in a second thread
+_THREADED_PINCH_MIN = 1 << 10
+
+
 @jax.jit
 def _frontier(labels, valid):
     """Frontier half-edges of the valid triangles, `(3T,)` bool (`jnp.repeat` is ~10x slower here)."""
@@ -180,6 +185,9 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     found = tips_at(bars, tris_np, twins_np, frontier)
     longest_np = np.asarray(longest)
     links = np.array(links_j)  # cut_links writes to it
+    # where pinches may be, beside the tip repair (a second thread, lepp._threads)
+    pinch = Beside(lambda b=bars: pinch_candidates(*runs_j, b, tris_np),
+                   threaded=repair != "none" and found[0].size >= _THREADED_PINCH_MIN)
     rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found,
                          links=links, longest=longest_np)
     parent_np = rr.parent
@@ -194,7 +202,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     if repair != "none":
         # barrier edges without tips first; pinches can be found once none is left
         origin = tris_np.reshape(-1)
-        verts, start, on_boundary = pinch_candidates(*runs_j, bars, tris_np)
+        verts, start, on_boundary = pinch.result()
         # a tip has one region-level frontier edge (and is interior): a pinch there needs 3 cuts at it
         at_tip = np.zeros(points_np.shape[0], dtype=bool)
         at_tip[rr.tips] = True

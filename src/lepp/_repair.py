@@ -42,6 +42,7 @@ import numpy as np
 
 from ._fans import next_half_edge
 from ._labels import longest_edges
+from ._threads import side_by_side
 from ._trees import subtree_sums, tree_levels, tree_links
 from ._triangulation import _signed_double_areas
 
@@ -366,6 +367,10 @@ class RepairResult:
     barrier: np.ndarray
 
 
+# from this many tips on, repair_barriers lists their fans in a second thread
+_THREADED_REPAIR_MIN = 1 << 10
+
+
 def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
                     criterion: Criterion = "max-area", *, found=None, links=None, longest=None) -> RepairResult:
     """Split every polygon with barrier-edge tips until none remains.
@@ -386,13 +391,15 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
                                                                frontier & np.repeat(valid, 3))
     if criterion == "none" or tips.size == 0:
         return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
-    fans = tip_fans(twins, parent, barrier)
     if links is None:
         longest = np.asarray(longest_edges(jnp.asarray(points), jnp.asarray(triangles)))
         links = np.asarray(tree_links(jnp.asarray(triangles), jnp.asarray(twins, dtype=jnp.int32), jnp.asarray(longest),
                                       jnp.asarray(frontier)))
-    sub = subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
-                                 np.unique(tree_roots(parent, barrier // 3)))
+    # the candidate edges of the tips and the subtree areas of their trees, side by side (lepp._threads)
+    sub, fans = side_by_side([
+        lambda: subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
+                                       np.unique(tree_roots(parent, barrier // 3))),
+        lambda: tip_fans(twins, parent, barrier)], threaded=tips.size >= _THREADED_REPAIR_MIN)
     origin = triangles.reshape(-1)
     tip_tri = barrier // 3
     cuts = []
