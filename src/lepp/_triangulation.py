@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import sys
 from typing import Literal
 
 import jax
@@ -35,8 +36,8 @@ def _as_points(points) -> np.ndarray:
         pts = pts.astype(np.float64)
     if pts.shape[0] < 3:
         raise ValueError(f"need at least 3 points, got {pts.shape[0]}")
-    bad = ~np.isfinite(pts).all(axis=1)
-    if bad.any():
+    if not np.isfinite(pts).all():  # (all(axis=1) costs 15x more: only to explain)
+        bad = ~np.isfinite(pts).all(axis=1)
         idx = np.flatnonzero(bad)
         raise ValueError(
             f"points contain non-finite coordinates (NaN or inf) at {idx.size} index(es), "
@@ -117,12 +118,13 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
 def _corner_coordinates(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, ...]:
     """`(xa, xb, xc, ya, yb, yc)`: the corners' coordinates, six `(T,)` float64 arrays (host).
 
-    x and y are gathered apart with `take` (~4x faster than `pts[tris]`).
+    x and y are gathered apart with `take` (~4x faster than `pts[tris]`),
+    without bounds checks (`mode="clip"`: the indices were checked).
     """
     x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
     y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
     cols = [tris[:, c].astype(np.intp) for c in range(3)]
-    return tuple(x.take(c) for c in cols) + tuple(y.take(c) for c in cols)
+    return tuple(x.take(c, mode="clip") for c in cols) + tuple(y.take(c, mode="clip") for c in cols)
 
 
 def _double_areas(xa, xb, xc, ya, yb, yc) -> np.ndarray:
@@ -233,18 +235,20 @@ def _sorted_edge_pairs(a: np.ndarray, b: np.ndarray, num_points: int):
         key, forward = key[order], (a < b)[order]
         same = key[1:] == key[:-1]
         return order, same, same & (forward[1:] == forward[:-1])
-    low = (a < b).view(np.uint8).astype(np.uint32)  # direction bit, then the half-edge id
-    low <<= np.uint32(hb)
-    low |= np.arange(nh, dtype=np.uint32)
-    key = np.minimum(a, b).astype(np.uint64)
+    au, bu = a.view(np.uint32), b.view(np.uint32)  # vertex ids are >= 0
+    key = np.empty(nh, np.uint64)  # ufuncs writing into it cast as they go: no 64-bit temporaries
+    np.minimum(au, bu, out=key, casting="unsafe")
     key *= np.uint64(num_points)
-    key += np.maximum(a, b).astype(np.uint64)
+    np.add(key, np.maximum(au, bu), out=key, casting="unsafe")
     key <<= np.uint64(hb + 1)
-    key |= low
+    low = np.arange(nh, dtype=np.uint32)  # the half-edge id, under the direction bit
+    low |= np.less(au, bu).view(np.uint8).astype(np.uint32) << np.uint32(hb)
+    np.bitwise_or(key, low, out=key, casting="unsafe")
     del low
     key.sort()
     x = key[1:] ^ key[:-1]
-    order = (key & np.uint64((1 << hb) - 1)).astype(np.int32)
+    order = key.view(np.uint32)[:: 2] if sys.byteorder == "little" else key.astype(np.uint32)  # the low halves
+    order = (order & np.uint32((1 << hb) - 1)).view(np.int32)
     return order, x < np.uint64(1 << (hb + 1)), x < np.uint64(1 << hb)
 
 
