@@ -101,11 +101,18 @@ def test_from_arrays_with_and_without_neighbors(source):
     assert a.valid.all() and not a.constrained.any()
 
 
-def test_build_twins_packed_sort_and_argsort_fallback_agree():
-    """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack)."""
+@pytest.mark.parametrize("threaded", [False, True])
+def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threaded):
+    """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack), linked
+    in one thread or in two halves in two."""
+    import lepp._triangulation as lt
     from lepp._triangulation import build_twins, twins_from_neighbors
 
     import triangle as tr
+
+    monkeypatch.setattr(lt, "_THREADED_TWINS_MIN", 1 if threaded else 1 << 62)
+    single = np.array([[0, 1, 2]], dtype=np.int32)
+    np.testing.assert_array_equal(build_twins(single, 3), [3, 3, 3])
 
     pts = np.random.default_rng(5).random((400, 2))
     out = tr.triangulate({"vertices": pts}, "nQ")

@@ -19,7 +19,7 @@ import jax
 import numpy as np
 
 from ._fans import next_half_edge, prev_half_edge
-from ._threads import Beside
+from ._threads import Beside, side_by_side
 
 __all__ = ["Triangulation"]
 
@@ -276,11 +276,18 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
             f"triangles {h1 // 3} and {h2 // 3} share edge "
             f"({a[h1]}, {b[h1]}) in the same direction: they overlap"
         )
-    h1, h2 = order[:-1][same], order[1:][same]
     twins = _aligned_empty(nh, np.int32)
     twins.fill(nh)
-    twins[h1] = h2
-    twins[h2] = h1
+
+    def link(lo, hi):  # the pairs starting at sorted positions lo..hi-1 (disjoint: threads write apart)
+        s = same[lo:hi]
+        h1, h2 = order[lo:hi][s], order[lo + 1 : hi + 1][s]
+        twins[h1] = h2
+        twins[h2] = h1
+
+    # in two halves, two threads: from_arrays runs this beside its corner scan and joins in here
+    mid = same.size // 2
+    side_by_side([lambda: link(0, mid), lambda: link(mid, same.size)], threaded=nh >= 3 * _THREADED_TWINS_MIN)
     return twins
 
 
