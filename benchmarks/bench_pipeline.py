@@ -1,6 +1,6 @@
 """Whole-pipeline benchmark: triangle arrays in memory -> final polygons, per phase.
 
-    python benchmarks/bench_pipeline.py [--sizes 1e4,1e5,1e6] [--repeats 5] [--repair max-area]
+    python benchmarks/bench_pipeline.py [--sizes 1e4,1e5,1e6] [--repeats 5] [--repair max-area] [--src DIR]
 
 For each size (uniform points in the unit square, Triangle's Delaunay):
 - `twins (sort)`: `Triangulation.from_arrays(points, triangles)`, twins by
@@ -8,20 +8,26 @@ For each size (uniform points in the unit square, Triangle's Delaunay):
 - `twins (neigh)`: the same with Triangle's neighbour array;
 - then `lepp.mesh(tri)` per phase (`labels_regions`, `repair`, `boundary`).
 The first `mesh` call at each size includes compilation and is reported
-apart; steady-state numbers are medians over `--repeats` calls.
+apart; steady-state numbers are medians over `--repeats` calls. `--src`
+imports lepp from another source folder (an older commit unpacked with `git
+archive`): run both back to back, alternating, to compare on one machine
+state.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
+import sys
 import time
 
 import numpy as np
 import triangle as tr
 
-import lepp
 from _timing import measure, once
+
+lepp = None  # imported in main(), after --src is applied
 
 
 def main() -> None:
@@ -30,9 +36,17 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--repair", default="max-area")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--src", help="import lepp from this source folder instead")
     args = ap.parse_args()
+    global lepp
+    if args.src:
+        sys.path.insert(0, os.path.abspath(args.src))
+    import lepp as _lepp
+
+    lepp = _lepp
     sizes = [int(float(s)) for s in args.sizes.split(",")]
-    print(f"lepp {lepp.__version__}, repair={args.repair}, median of {args.repeats}; times in ms")
+    print(f"lepp {lepp.__version__} from {os.path.dirname(lepp.__file__)}, repair={args.repair}, "
+          f"median of {args.repeats}, load average {os.getloadavg()[0]:.2f}; times in ms")
     hdr = ("n", "triangle", "twins(sort)", "twins(neigh)", "compile+1st", "labels_regions", "repair",
            "boundary", "mesh total", "arrays->polygons")
     print(" ".join(f"{h:>14s}" for h in hdr))
