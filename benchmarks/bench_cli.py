@@ -2,7 +2,7 @@
 
 Usage:
 
-    .venv/bin/python benchmarks/bench_cli.py [--n 1e6] [--dir /tmp/lepp-bench] [--repeats 5] [--seed 1]
+    .venv/bin/python benchmarks/bench_cli.py [--n 1e6] [--dir /tmp/lepp-bench] [--repeats 5] [--seed 1] [--src DIR]
 
 Writes `N` uniform random points in the unit square and their Delaunay
 triangulation (Shewchuk's Triangle) as `u<N>.node`/`u<N>.ele` in `--dir` once
@@ -80,6 +80,7 @@ def main() -> None:
     ap.add_argument("--dir", default="/tmp/lepp-bench")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--src", help="run lepp from this source folder instead (python -m lepp)")
     args = ap.parse_args()
     n = int(args.n)
     os.makedirs(args.dir, exist_ok=True)
@@ -88,7 +89,7 @@ def main() -> None:
         t0 = time.perf_counter()
         write_triangle_files(base, n, args.seed)
         print(f"wrote {base}.node/.ele in {time.perf_counter() - t0:.1f} s")
-    lepp = shutil.which("lepp", path=os.path.dirname(sys.executable)) or shutil.which("lepp")
+    lepp = None if args.src else shutil.which("lepp", path=os.path.dirname(sys.executable)) or shutil.which("lepp")
     cmd = [lepp] if lepp else [sys.executable, "-m", "lepp"]
     out, stats = os.path.join(args.dir, "out.off"), os.path.join(args.dir, "stats.json")
     cmd += ["mesh", base + ".node", "-o", out, "--stats", stats, "-q"]
@@ -96,7 +97,9 @@ def main() -> None:
     shutil.rmtree(cache, ignore_errors=True)
     env = {k: v for k, v in os.environ.items() if k != "LEPP_NO_COMPILE_CACHE"}
     env["LEPP_CACHE_DIR"] = cache
-    print(f"{' '.join(cmd)}  (LEPP_CACHE_DIR={cache})")
+    if args.src:
+        env["PYTHONPATH"] = os.path.abspath(args.src) + os.pathsep + env.get("PYTHONPATH", "")
+    print(f"{' '.join(cmd)}  (LEPP_CACHE_DIR={cache}{', PYTHONPATH=' + env['PYTHONPATH'] if args.src else ''})")
     cold = run_once(cmd, env, stats)
     c = cold.pop("_counts")
     print(f"{c['vertices']} points, {c['triangles']} triangles, {c['terminal_edge_regions']} regions, "
