@@ -15,12 +15,11 @@ import numpy as np
 
 from ._boundary import tree_walk
 from ._errors import MeshError, raise_on_error
-from ._fans import next_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions
 from ._threads import Beside
-from ._repair import (Criterion, find_barriers, find_pinches, pinch_candidates, repair_barriers, repair_candidates,
-                      separate, tips_at, vertex_runs)
+from ._repair import (Criterion, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
+                      tips_at, vertex_runs)
 from ._trees import cut_links, tree_links
 from ._triangulation import Triangulation, fine_bucket_size
 
@@ -176,7 +175,6 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     t0 = time.perf_counter()
     points_np = np.asarray(tri.points)
     tris_np = np.asarray(tri.triangles)
-    nh = twins_np.shape[0]
     frontier = np.asarray(frontier_j)
     bars = np.flatnonzero(np.asarray(barrier_j))
     # dispatched only now: run beside the region kernels, they slowed them (XLA:CPU runs them concurrently)
@@ -190,40 +188,11 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
                    threaded=repair != "none" and found[0].size >= _THREADED_PINCH_MIN)
     rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found,
                          links=links, longest=longest_np)
-    parent_np = rr.parent
     final = frontier.copy()
-
-    def mark(cuts):
-        final[cuts] = True
-        tw = twins_np[cuts]
-        final[tw[tw < nh]] = True
-
-    mark(rr.cut_half_edges)
-    if repair != "none":
-        # barrier edges without tips first; pinches can be found once none is left
-        origin = tris_np.reshape(-1)
-        verts, start, on_boundary = pinch.result()
-        # a tip has one region-level frontier edge (and is interior): a pinch there needs 3 cuts at it
-        at_tip = np.zeros(points_np.shape[0], dtype=bool)
-        at_tip[rr.tips] = True
-        at_tip = at_tip[verts]
-        bars = bars[bars < twins_np[bars]]
-        while True:
-            bar = find_barriers(bars, twins_np, parent_np)
-            if bar.size:
-                pairs = [(int(g // 3), int(twins_np[g] // 3), {int(origin[g]), int(origin[next_half_edge(g)])})
-                         for g in bar]
-            else:
-                c = rr.cut_half_edges
-                ends = np.bincount(np.concatenate([origin[c], origin[next_half_edge(c)]]), minlength=points_np.shape[0])
-                maybe = ~at_tip | (ends[verts] >= 3)
-                pinches = find_pinches(start[maybe], on_boundary[maybe], twins_np, final, region_np, parent_np)
-                pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
-                if not pairs:
-                    break
-            cuts = separate(pairs, points_np, tris_np, parent_np, region_np)
-            mark(cuts)
-            rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
+    mark_cuts(final, twins_np, rr.cut_half_edges)
+    if repair != "none":  # barrier edges without tips, then pinches
+        rr = separate_remaining(rr, bars, pinch.result(), points_np, tris_np, twins_np, final, region_np)
+    parent_np = rr.parent
     times["repair"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

@@ -47,8 +47,8 @@ from ._trees import subtree_sums, tree_levels, tree_links
 from ._triangulation import _signed_double_areas
 
 
-__all__ = ["RepairResult", "find_tips", "repair_barriers", "find_pinches", "find_barriers", "separate", "tree_roots", "subtree_areas",
-           "subtree_areas_of_trees",
+__all__ = ["RepairResult", "find_tips", "repair_barriers", "separate_remaining", "mark_cuts", "find_pinches",
+           "find_barriers", "separate", "tree_roots", "subtree_areas", "subtree_areas_of_trees",
            "repair_candidates", "vertex_runs", "tips_at", "pinch_candidates"]
 
 Criterion = Literal["max-area", "middle", "none"]
@@ -428,6 +428,54 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
         at = np.minimum(np.searchsorted(tips, ends), tips.size - 1)
         open_[at[tips[at] == ends]] = False
     return RepairResult(parent, np.concatenate(cuts), tips, barrier)
+
+
+def mark_cuts(frontier: np.ndarray, twins: np.ndarray, cuts: np.ndarray) -> None:
+    """Make the cut half-edges and their twins frontier, in place (NumPy)."""
+    frontier[cuts] = True
+    tw = twins[cuts]
+    frontier[tw[tw < twins.shape[0]]] = True
+
+
+def separate_remaining(rr: RepairResult, candidates, pinch_sites, points, triangles, twins, frontier,
+                       region) -> RepairResult:
+    """After `repair_barriers`: cut the barrier edges left without tips, then the pinches, until none is left.
+
+    Barrier edges first: pinches can be found once no barrier edge is left
+    (`find_pinches`). Every round cuts with `separate`, marks the cuts in
+    `frontier` (in place) and looks again.
+
+    **Arguments:** `rr` from `repair_barriers`; `candidates` `(B,)` sorted
+    barrier half-edges of the regions (`repair_candidates`); `pinch_sites`
+    `(vertices, start, on_boundary)` from `pinch_candidates`; NumPy
+    `points`, `triangles`, real `twins`, `frontier` `(3T,)` bool with the cuts
+    of `rr` marked, `region` `(T,)`. **Returns:** `rr` with the new cuts added
+    to `cut_half_edges` and its `parent` forest cut further (in place).
+    """
+    origin = triangles.reshape(-1)
+    verts, start, on_boundary = pinch_sites
+    # a tip has one region-level frontier edge (and is interior): a pinch there needs 3 cuts at it
+    at_tip = np.zeros(points.shape[0], dtype=bool)
+    at_tip[rr.tips] = True
+    at_tip = at_tip[verts]
+    candidates = candidates[candidates < twins[candidates]]  # one half-edge per edge
+    parent = rr.parent
+    while True:
+        bar = find_barriers(candidates, twins, parent)
+        if bar.size:
+            pairs = [(int(g // 3), int(twins[g] // 3), {int(origin[g]), int(origin[next_half_edge(g)])})
+                     for g in bar]
+        else:
+            c = rr.cut_half_edges
+            ends = np.bincount(np.concatenate([origin[c], origin[next_half_edge(c)]]), minlength=points.shape[0])
+            maybe = ~at_tip | (ends[verts] >= 3)
+            pinches = find_pinches(start[maybe], on_boundary[maybe], twins, frontier, region, parent)
+            pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
+            if not pairs:
+                return rr
+        cuts = separate(pairs, points, triangles, parent, region)
+        mark_cuts(frontier, twins, cuts)
+        rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
 
 
 def vertex_fans(start, on_boundary, twins, frontier) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
