@@ -3,13 +3,28 @@ release the GIL, so two of them in two threads run side by side.
 
 Plain threads per call, not a pool: the CLI forks (`lepp._background_read`),
 and a pool's idle worker would not exist in the child.
+
+No second thread is started when this process may run on one CPU only
+(`os.sched_getaffinity`), or when the environment sets `LEPP_NO_THREADS=1`
+(e.g. for many single-core worker processes side by side).
 """
 
 from __future__ import annotations
 
+import os
 import threading
 
-__all__ = ["Beside", "side_by_side"]
+__all__ = ["Beside", "side_by_side", "threads_allowed"]
+
+
+def threads_allowed() -> bool:
+    """Whether a second host thread may help: two or more usable CPUs, and no `LEPP_NO_THREADS=1`."""
+    if os.environ.get("LEPP_NO_THREADS", "") not in ("", "0"):
+        return False
+    try:
+        return len(os.sched_getaffinity(0)) > 1
+    except AttributeError:  # not on Linux
+        return (os.cpu_count() or 1) > 1
 
 
 class Beside:
@@ -21,7 +36,7 @@ class Beside:
 
     def __init__(self, fn, threaded: bool):
         self._fn, self._out, self._thread = fn, None, None
-        if threaded:
+        if threaded and threads_allowed():
             self._thread = threading.Thread(target=self._run, daemon=True)
             self._thread.start()
 
