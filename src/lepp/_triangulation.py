@@ -5,7 +5,9 @@ Half-edge `h = 3 t + j` runs from `triangles[t, j]` to `triangles[t, (j + 1) % 3
 positive out-of-range index, so gathers with `mode="fill"` and scatters drop it).
 
 Everything in this module runs on the host with NumPy: validation, orientation,
-twin construction (by sorting edge keys) and the Delaunay builders.
+twin construction (by sorting edge keys) and the Delaunay builders. On large
+inputs `from_arrays` builds the twins in a second thread beside its other
+checks (`lepp._threads`).
 """
 
 from __future__ import annotations
