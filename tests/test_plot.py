@@ -169,7 +169,7 @@ def test_adjacency_and_colouring_helpers():
 def test_hundred_thousand_polygons_draw(tmp_path):
     import time
 
-    pts = tg.uniform_points(np.random.default_rng(0), 310_000)
+    pts = tg.uniform_points(np.random.default_rng(0), 320_000)  # ~102,600 polygons
     m = lepp.mesh(lepp.Triangulation.from_points(pts))
     assert m.num_polygons > 100_000
     fig, ax = plt.subplots(figsize=(8, 8))
