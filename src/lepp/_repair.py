@@ -386,7 +386,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     """
     if criterion not in ("max-area", "middle", "none"):
         raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
-    parent = np.asarray(parent).astype(np.int64).copy()
+    parent = np.array(parent, dtype=np.int64)  # a copy: the cuts write to it
     tips, barrier = found if found is not None else find_tips(points, triangles, twins,
                                                                frontier & np.repeat(valid, 3))
     if criterion == "none" or tips.size == 0:
