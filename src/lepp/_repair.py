@@ -44,7 +44,7 @@ from ._fans import next_half_edge
 from ._labels import longest_edges
 from ._threads import side_by_side
 from ._trees import subtree_sums, tree_levels, tree_links
-from ._triangulation import _signed_double_areas
+from ._triangulation import _double_areas
 
 
 __all__ = ["RepairResult", "find_tips", "repair_barriers", "separate_remaining", "mark_cuts", "find_pinches",
@@ -93,8 +93,6 @@ def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarra
     tw = np.asarray(twins)
     inner = tw[barrier] < tw.shape[0]
     return tips[inner].astype(np.int32), barrier[inner]
-
-
 
 
 @jax.jit
@@ -235,11 +233,12 @@ def subtree_areas(parent: np.ndarray, weight: np.ndarray) -> np.ndarray:
 def triangle_areas_of(points, triangles, idx) -> np.ndarray:
     """Area of the triangles `idx` only, `(len(idx),)` float64 (host).
 
-    Their corners are gathered first, so that `_signed_double_areas` (the
-    same arithmetic, bit for bit) copies `3 len(idx)` points, not all `V`.
+    Their corners are gathered as rows of `points` (`3 len(idx)` points, not
+    the x and y columns of all `V`), then `_double_areas` does the arithmetic
+    of `_signed_double_areas`, bit for bit.
     """
-    corners = np.asarray(points).take(np.asarray(triangles)[idx].reshape(-1), axis=0)
-    return _signed_double_areas(corners, np.arange(corners.shape[0], dtype=np.int32).reshape(-1, 3)) / 2
+    c = np.asarray(points).take(np.asarray(triangles)[idx].reshape(-1), axis=0)
+    return _double_areas(*(np.ascontiguousarray(c[j::3, d], dtype=np.float64) for d in (0, 1) for j in range(3))) / 2
 
 
 def subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, roots) -> np.ndarray:

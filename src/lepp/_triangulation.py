@@ -587,7 +587,8 @@ class Triangulation:
             guess.wait()
         if flipped.any():
             twins = twins_of(tris, flipped)
-            crossings = corner_scan(tris)[1]
+            if check_overlap:  # the wedges of the flipped triangles turn the other way
+                crossings = _ray_crossings(tris, _corner_coordinates(pts, tris)[3:], V)
         else:
             twins = guess.result()
         _check_manifold_vertices(tris, twins, V)
@@ -719,12 +720,8 @@ class Triangulation:
         tris = np.asarray(self.triangles)
         valid = np.asarray(self.valid)
         real = np.flatnonzero(valid).astype(np.int32)
-        pts = np.asarray(self.points)
-        x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
-        y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
-        t = tris[real]
-        cx = x.take(t[:, 0]) + x.take(t[:, 1]) + x.take(t[:, 2])  # 3 x centroid
-        cy = y.take(t[:, 0]) + y.take(t[:, 1]) + y.take(t[:, 2])
+        xa, xb, xc, ya, yb, yc = _corner_coordinates(np.asarray(self.points), tris[real])
+        cx, cy = xa + xb + xc, ya + yb + yc  # 3 x centroid
         if real.size:
             x0, y0 = cx.min(), cy.min()
             span = max(cx.max() - x0, cy.max() - y0)
