@@ -93,11 +93,11 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     T, V = tri.num_triangles, tri.num_points
     tris = np.asarray(tri.triangles)
     tw = ref.twins(tris)
-    barrier, run = _repair.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
+    barrier, corner_code = _repair.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
                                              jnp.asarray(region))
-    code, many = _repair.vertex_runs(jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins), run)
+    code, many = _repair.vertex_runs(jnp.asarray(p.points), jnp.asarray(p.triangles), corner_code)
     barrier, code, many = np.asarray(barrier), np.asarray(code), np.asarray(many)
-    runs = code >> 2
+    runs = code >> 1  # code = 2 * runs + (on the boundary), per vertex
     expect = [h for h in range(3 * T) if frontier[h] and tw[h] is not None and region[h // 3] == region[tw[h] // 3]]
     np.testing.assert_array_equal(np.flatnonzero(barrier), expect)
     assert not barrier[3 * T:].any()

@@ -19,7 +19,7 @@ import jax.numpy as jnp
 
 from ._pointer_jumping import first_marked
 
-__all__ = ["next_half_edge", "prev_half_edge", "fan_starts"]
+__all__ = ["next_half_edge", "prev_half_edge", "per_half_edge", "fan_starts"]
 
 
 def next_half_edge(h: jax.Array) -> jax.Array:
@@ -30,6 +30,15 @@ def next_half_edge(h: jax.Array) -> jax.Array:
 def prev_half_edge(h: jax.Array) -> jax.Array:
     """`3t + (j + 2) % 3` for `h = 3t + j`. Jittable; any integer shape."""
     return h - h % 3 + (h + 2) % 3
+
+
+def per_half_edge(x: jax.Array) -> jax.Array:
+    """`(T,)` per-triangle values -> `(3T,)`, each triangle's value on its three half-edges. Jittable.
+
+    A broadcast (`jnp.repeat` lowers to a gather, ~10x slower on XLA:CPU).
+    """
+    T = x.shape[0]
+    return jnp.broadcast_to(x[:, None], (T, 3)).reshape(3 * T)
 
 
 @jax.jit

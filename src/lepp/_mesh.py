@@ -10,11 +10,11 @@ import time
 from typing import Iterator
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from ._boundary import tree_walk
 from ._errors import MeshError, raise_on_error
+from ._fans import per_half_edge
 from ._labels import edge_labels, is_frontier, longest_edges
 from ._regions import find_regions
 from ._threads import Beside
@@ -124,9 +124,8 @@ _THREADED_PINCH_MIN = 1 << 10
 
 @jax.jit
 def _frontier(labels, valid):
-    """Frontier half-edges of the valid triangles, `(3T,)` bool (`jnp.repeat` is ~10x slower here)."""
-    T = valid.shape[0]
-    return is_frontier(labels) & jnp.broadcast_to(valid[:, None], (T, 3)).reshape(3 * T)
+    """Frontier half-edges of the valid triangles, `(3T,)` bool."""
+    return is_frontier(labels) & per_half_edge(valid)
 
 
 def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle", pad: bool = True) -> PolygonMesh:
@@ -165,7 +164,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
-    barrier_j, run_j = repair_candidates(tris, twins, frontier_j, reg.region)
+    barrier_j, code_j = repair_candidates(tris, twins, frontier_j, reg.region)
     raise_on_error(reg.error, "region pointer jumping", MeshError)
     labels_np = np.asarray(labels)
     region_np = np.asarray(reg.region)
@@ -179,7 +178,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     bars = np.flatnonzero(np.asarray(barrier_j))
     # dispatched only now: run beside the region kernels, they slowed them (XLA:CPU runs them concurrently)
     links_j = tree_links(tris, twins, longest, frontier_j)
-    runs_j = vertex_runs(pts, tris, twins, run_j)  # on the device while the host repairs tips
+    runs_j = vertex_runs(pts, tris, code_j)  # on the device while the host repairs tips
     found = tips_at(bars, tris_np, twins_np, frontier)
     longest_np = np.asarray(longest)
     links = np.array(links_j)  # cut_links writes to it

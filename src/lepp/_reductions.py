@@ -13,6 +13,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
+from ._fans import per_half_edge
 from ._labels import half_edge_lengths2, is_frontier
 from ._pointer_jumping import NOT_CONVERGED
 
@@ -133,21 +134,38 @@ def region_vertex_counts(points, triangles, twins, labels, region):
     return counts, jnp.maximum(corrupt, error)
 
 
+def run_code(twins, region):
+    """`(3T,)` int32 `2 * (starts a run) + (boundary half-edge)`, 0 for padding. Jittable.
+
+    A corner (out-half-edge) starts a run when its edge is on the boundary or
+    has another region across (module docs of `region_vertex_counts`; the
+    repair's pinch search uses the same runs, `lepp._repair`).
+    """
+    nh = twins.shape[0]
+    reg_h = per_half_edge(region)
+    real = reg_h < region.shape[0]  # padding triangles have region T
+    boundary = twins >= nh
+    run = real & (boundary | (region[jnp.where(boundary, 0, twins) // 3] != reg_h))
+    return 2 * run.astype(jnp.int32) + (boundary & real).astype(jnp.int32)
+
+
+def many_runs(packed):
+    """Where a region may own two runs of a vertex, from `packed` = `2 * runs + (on the boundary)`
+    per vertex: interior vertices with 4 or more run starts, boundary ones with 3 or more. Jittable."""
+    runs = packed >> 1
+    return (runs >= 4) | (((packed & 1) == 1) & (runs >= 3))
+
+
 @jax.jit
 def _corner_runs(triangles, twins, region):
-    """`(3T,)` int32 `2 * (starts a run) + (boundary half-edge)` (0 for padding), and an error code."""
-    T = triangles.shape[0]
-    nh = 3 * T
-    reg_h = jnp.broadcast_to(region[:, None], (T, 3)).reshape(nh)
-    real = reg_h < T  # padding triangles have region T
+    """`run_code`, and an error code."""
+    nh = twins.shape[0]
+    # twins must be an involution; else the counts mean nothing (corrupt arrays)
+    real = per_half_edge(region) < region.shape[0]
     boundary = twins >= nh
     tw = jnp.where(boundary, 0, twins)
-    run = real & (boundary | (region[tw // 3] != reg_h))
-    # twins must be an involution; else the counts mean nothing (corrupt arrays)
-    h = jnp.arange(nh, dtype=jnp.int32)
-    corrupt = jnp.any(real & ~boundary & (twins[tw] != h))
-    code = 2 * run.astype(jnp.int32) + (boundary & real).astype(jnp.int32)
-    return code, jnp.where(corrupt, CORRUPT_TWINS, 0).astype(jnp.int32)
+    corrupt = jnp.any(real & ~boundary & (twins[tw] != jnp.arange(nh, dtype=jnp.int32)))
+    return run_code(twins, region), jnp.where(corrupt, CORRUPT_TWINS, 0).astype(jnp.int32)
 
 
 @jax.jit
@@ -165,10 +183,9 @@ def _run_starts(triangles, per_vertex, code, labels, region):
     T = triangles.shape[0]
     packed = per_vertex[triangles.reshape(3 * T)]
     runs = packed >> 1
-    on_boundary = (packed & 1) == 1
-    real = jnp.broadcast_to(region[:, None] < T, (T, 3)).reshape(3 * T)
+    real = per_half_edge(region < T)
     start = (code >= 2) | (real & is_frontier(labels) & (runs == 0))
-    candidate = start & ((runs >= 4) | (on_boundary & (runs >= 3)) | (runs == 0))
+    candidate = start & (many_runs(packed) | (runs == 0))
     counts = jax.ops.segment_sum(start.reshape(T, 3).sum(axis=1, dtype=jnp.int32), region, num_segments=T)
     return candidate, counts
 

@@ -40,8 +40,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ._fans import next_half_edge
+from ._fans import next_half_edge, per_half_edge
 from ._labels import longest_edges
+from ._reductions import _per_vertex_sums, many_runs, run_code
 from ._threads import side_by_side
 from ._trees import subtree_sums, tree_levels, tree_links
 from ._triangulation import _double_areas
@@ -104,46 +105,40 @@ def repair_candidates(triangles, twins, frontier, region):
       barrier edge of a polygon after cuts is one of them, and every tip is
       the origin of one (`tips_at`).
     - A *run start* is a corner (out-half-edge) whose edge is on the
-      boundary or has another region across (see `region_vertex_counts`).
-      A region owns two runs of a vertex only where it has 4 or more run
-      starts (3 on the boundary), and a polygon touches itself at a vertex
-      (after cuts) only where its region has two fans there: such a vertex
-      or an end of a barrier edge (two parts of one region fan are separated
-      by the cuts on the tree path between them). See `pinch_candidates`.
+      boundary or has another region across (`lepp._reductions.run_code`, as
+      in `region_vertex_counts`). A region owns two runs of a vertex only
+      where it has 4 or more run starts (3 on the boundary), and a polygon
+      touches itself at a vertex (after cuts) only where its region has two
+      fans there: such a vertex or an end of a barrier edge (two parts of one
+      region fan are separated by the cuts on the tree path between them).
+      See `pinch_candidates`.
 
     **Arguments:** `triangles` `(T, 3)` int32, `twins` `(3T,)` int32 real
     twins, `frontier` `(3T,)` bool (no padding), `region` `(T,)` int32
     (padding `T`).
 
-    **Returns:** `(barrier, run)`: `(3T,)` bool each. Jittable.
+    **Returns:** `(barrier, code)`: `(3T,)` bool and the `(3T,)` int32
+    `run_code` (`2 * run start + boundary`). Jittable.
     """
-    T = triangles.shape[0]
-    nh = 3 * T
+    nh = twins.shape[0]
     boundary = twins >= nh
-    reg_h = jnp.broadcast_to(region[:, None], (T, 3)).reshape(nh)  # (jnp.repeat is ~10x slower)
-    same = region[jnp.where(boundary, 0, twins) // 3] == reg_h
-    return frontier & ~boundary & same, (reg_h < T) & (boundary | ~same)
+    same = region[jnp.where(boundary, 0, twins) // 3] == per_half_edge(region)
+    return frontier & ~boundary & same, run_code(twins, region)
 
 
 @jax.jit
-def vertex_runs(points, triangles, twins, run):
-    """Per vertex `4 * (run starts) + (on the boundary)`, and the corners of the vertices with many runs.
+def vertex_runs(points, triangles, code):
+    """Per vertex `2 * (run starts) + (on the boundary)`, and the corners of the vertices with many runs.
 
-    **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles`, real
-    `twins`, `run` `(3T,)` bool from `repair_candidates`. **Returns:**
-    `(code, many)`: `(V,)` int32 and `(3T,)` bool, the out-half-edges of
-    the interior vertices with 4 or more run starts and the boundary ones
-    with 3 or more. One scatter-add (a scatter for a start corner per
-    vertex cost as much again; `pinch_candidates` picks corners from
-    `many`). Jittable.
+    **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles`,
+    `code` `(3T,)` int32 from `repair_candidates`. **Returns:** `(packed,
+    many)`: `(V,)` int32 (`lepp._reductions._per_vertex_sums`) and `(3T,)`
+    bool, the out-half-edges of the vertices where `many_runs` holds. One
+    scatter-add (a scatter for a start corner per vertex cost as much again;
+    `pinch_candidates` picks corners from `many`). Jittable.
     """
-    V = points.shape[0]
-    nh = twins.shape[0]
-    origin = triangles.reshape(-1)
-    code = jax.ops.segment_sum(4 * run.astype(jnp.int32) + (run & (twins >= nh)).astype(jnp.int32),
-                               jnp.where(run, origin, V), num_segments=V)
-    runs = code >> 2
-    return code, ((runs >= 4) | (((code & 1) > 0) & (runs >= 3)))[origin]
+    packed = _per_vertex_sums(points, triangles, code)
+    return packed, many_runs(packed)[triangles.reshape(-1)]
 
 
 def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
@@ -171,25 +166,25 @@ def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndar
     return v[order].astype(np.int32), g[order]
 
 
-def pinch_candidates(code, many, candidates, triangles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pinch_candidates(packed, many, candidates, triangles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices where a polygon may touch itself after cuts, one out-half-edge of each, and where they lie.
 
     Interior vertices with 4 or more run starts, boundary ones with 3 or
-    more (`code`, `many` from `vertex_runs`), and both ends of every barrier
+    more (`packed`, `many` from `vertex_runs`), and both ends of every barrier
     half-edge in `candidates` (see `repair_candidates`). The out-half-edge
     is the barrier half-edge itself at its origin, else the largest one of
     the vertex (`vertex_fans` may start anywhere). NumPy arrays; returns
     `(vertices, start, boundary)`, `(n,)` each.
     """
-    code = np.asarray(code)
+    packed = np.asarray(packed)
     origin = triangles.reshape(-1)
     h = np.flatnonzero(np.asarray(many))
-    start = np.full(code.shape[0], -1, dtype=np.int64)
+    start = np.full(packed.shape[0], -1, dtype=np.int64)
     start[origin[h]] = h  # increasing h: the last (largest) stays
     g = np.asarray(candidates, dtype=np.int64)
     start[origin[g]] = g
     vertices = np.flatnonzero(start >= 0)
-    return vertices, start[vertices], (code[vertices] & 1) > 0
+    return vertices, start[vertices], (packed[vertices] & 1) > 0
 
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
