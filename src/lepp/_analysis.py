@@ -50,7 +50,6 @@ class RegionAnalysis:
         return int(self.root.shape[0])
 
 
-
 def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis:
     """Label the edges of `tri`, find its terminal-edge regions and reduce per region.
 

@@ -23,6 +23,7 @@ longest half-edge of its root triangle rather than at its smallest id.
 from __future__ import annotations
 
 import dataclasses
+
 import jax
 import jax.numpy as jnp
 import numpy as np
