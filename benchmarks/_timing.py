@@ -7,7 +7,9 @@ apart from the steady-state median.
 
 from __future__ import annotations
 
+import os
 import statistics
+import sys
 import time
 from typing import NamedTuple
 
@@ -38,3 +40,18 @@ def measure(f, repeats: int, *, warm: bool = True) -> Timing:
     runs = [once(f)[:2] for _ in range(repeats)]
     walls = [w for w, _ in runs]
     return Timing(first, statistics.median(walls), statistics.median(c for _, c in runs), min(walls))
+
+
+def add_src_argument(ap) -> None:
+    """`--src DIR`: time the lepp of another source folder, to compare two versions on one machine state."""
+    ap.add_argument("--src", help="import lepp from this source folder instead (e.g. an older commit unpacked "
+                    "with `git archive`), to compare on the same machine state")
+
+
+def import_lepp(src: str | None = None):
+    """The `lepp` module: from the source folder `src` if given (before the installed one), else the installed one."""
+    if src:
+        sys.path.insert(0, os.path.abspath(src))
+    import lepp
+
+    return lepp

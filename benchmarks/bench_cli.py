@@ -33,6 +33,8 @@ import time
 
 import numpy as np
 
+from _timing import add_src_argument
+
 PHASES = ("startup", "read", "labels_regions", "repair", "boundary", "mesh", "write_off", "total")
 
 
@@ -80,7 +82,7 @@ def main() -> None:
     ap.add_argument("--dir", default="/tmp/lepp-bench")
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--src", help="run lepp from this source folder instead (python -m lepp)")
+    add_src_argument(ap)  # run as `python -m lepp` with that folder first on PYTHONPATH
     args = ap.parse_args()
     n = int(args.n)
     os.makedirs(args.dir, exist_ok=True)

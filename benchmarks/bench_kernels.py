@@ -34,13 +34,14 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import time
-
 import sys
+import time
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+from _timing import add_src_argument, import_lepp
 
 lepp = None  # imported in main(), after --src is applied
 
@@ -143,15 +144,10 @@ def main() -> None:
     ap.add_argument("--dtype", choices=["float32", "float64"], default="float32")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--order", choices=["triangle", "morton", "random"], default="triangle")
-    ap.add_argument("--src", help="import lepp from this source folder instead (e.g. an older "
-                    "commit unpacked with `git archive`), to compare on the same machine state")
+    add_src_argument(ap)
     args = ap.parse_args()
     global lepp
-    if args.src:
-        sys.path.insert(0, os.path.abspath(args.src))
-    import lepp as _lepp
-
-    lepp = _lepp
+    lepp = import_lepp(args.src)
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
     print(f"lepp from {os.path.dirname(lepp.__file__)}")

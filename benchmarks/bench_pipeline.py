@@ -19,13 +19,12 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import sys
 import time
 
 import numpy as np
 import triangle as tr
 
-from _timing import measure, once
+from _timing import add_src_argument, import_lepp, measure, once
 
 lepp = None  # imported in main(), after --src is applied
 
@@ -36,14 +35,10 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--repair", default="max-area")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--src", help="import lepp from this source folder instead")
+    add_src_argument(ap)
     args = ap.parse_args()
     global lepp
-    if args.src:
-        sys.path.insert(0, os.path.abspath(args.src))
-    import lepp as _lepp
-
-    lepp = _lepp
+    lepp = import_lepp(args.src)
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     print(f"lepp {lepp.__version__} from {os.path.dirname(lepp.__file__)}, repair={args.repair}, "
           f"median of {args.repeats}, load average {os.getloadavg()[0]:.2f}; times in ms")
