@@ -23,7 +23,7 @@ import re
 
 import numpy as np
 
-from ._triangle_io import NodeIds, read_node
+from ._triangle_io import NodeIds, as_integers, read_node
 from ._triangulation import Triangulation, _as_points
 
 __all__ = ["PSLG", "Domain", "read_poly", "write_poly", "triangulate_pslg", "mesh_domain"]
@@ -183,9 +183,13 @@ def _header(path, lines, i, n, what) -> list[int]:
     if i >= len(lines) or len(lines[i]) < n:
         raise ValueError(f"{path}: missing {what} header line")
     try:
-        return [int(float(t)) for t in lines[i][:n]]
+        vals = [float(t) for t in lines[i][:n]]
     except ValueError:
         raise ValueError(f"{path}: bad {what} header {lines[i]!r}") from None
+    bad = next((v for v in vals if not v.is_integer()), None)
+    if bad is not None:
+        raise ValueError(f"{path}: {what} header values must be integers, got {bad!r}")
+    return [int(v) for v in vals]
 
 
 def read_poly(path) -> PSLG:
@@ -206,9 +210,9 @@ def read_poly(path) -> PSLG:
     if nv > 0:
         tab = _rows(path, lines, i, nv, 3, 3 + nattr + (1 if nmark else 0), "vertices")
         i += nv
-        raw_ids = tab[:, 0].astype(np.int64)
+        raw_ids = as_integers(path, tab[:, 0], "vertex numbers")
         verts = tab[:, 1:3]
-        vmark = tab[:, 3 + nattr].astype(np.int32) if nmark else None
+        vmark = as_integers(path, tab[:, 3 + nattr], "boundary markers").astype(np.int32) if nmark else None
         first = int(raw_ids[0])
         ids = NodeIds(first, raw_ids, bool((raw_ids == first + np.arange(nv)).all()), first)
     else:
@@ -218,9 +222,10 @@ def read_poly(path) -> PSLG:
         verts, ids = read_node(base + ".node")
         vmark = None
     ns = _header(path, lines, i, 1, "segment")[0]
-    smark = int(float(lines[i][1])) if len(lines[i]) > 1 else 0
+    smark = _header(path, lines, i, 2, "segment")[1] if len(lines[i]) > 1 else 0
     i += 1
-    seg_tab = _rows(path, lines, i, ns, 3, 3 + (1 if smark else 0), "segments")
+    seg_tab = as_integers(path, _rows(path, lines, i, ns, 3, 3 + (1 if smark else 0), "segments"),
+                          "segment numbers, endpoints and markers")
     i += ns
     segs = ids.to_index(seg_tab[:, 1:3], path) if ns else np.zeros((0, 2), dtype=np.int64)
     smk = seg_tab[:, 3].astype(np.int32) if smark and ns else None

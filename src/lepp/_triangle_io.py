@@ -58,6 +58,21 @@ def _is_number(tok: str) -> bool:
         return False
 
 
+def as_integers(path: str, vals: np.ndarray, what: str) -> np.ndarray:
+    """`vals` as int64; `ValueError` naming `path` and the first non-integer value.
+
+    Integral floats (`3.0`, `1e3`) are accepted; `3.9`, NaN and inf are not.
+    """
+    if vals.dtype.kind in "iu":
+        return vals.astype(np.int64, copy=False)
+    with np.errstate(invalid="ignore"):
+        bad = (np.fmod(vals, 1) != 0) | (np.abs(vals) >= 2.0**63)
+    if bad.any():
+        v = float(vals.reshape(-1)[np.flatnonzero(bad.reshape(-1))[0]])
+        raise ValueError(f"{path}: {what} must be integers, got {v!r}")
+    return vals.astype(np.int64)
+
+
 def _table(path: str, nums: np.ndarray, count: int, cols: int, what: str) -> np.ndarray:
     if count < 0 or cols <= 0 or nums.size < count * cols:
         raise ValueError(
@@ -101,13 +116,15 @@ def read_node(path: str) -> tuple[np.ndarray, NodeIds]:
     nums = read_numbers(path)
     if nums.size < 4:
         raise ValueError(f"{path}: missing header line '<#vertices> <dim> <#attributes> <#markers>'")
-    n, dim, nattr, nmark = (int(x) for x in nums[:4])
+    n, dim, nattr, nmark = as_integers(path, nums[:4], "header values").tolist()
     if dim != 2:
         raise ValueError(f"{path}: dimension must be 2, got {dim}")
     if n == 0:
         raise ValueError(f"{path}: no vertices (points listed in a .poly file are not supported here)")
     tab = _table(path, nums[4:], n, 3 + nattr + (1 if nmark else 0), "vertices")
-    ids = tab[:, 0].astype(np.int64)
+    ids = as_integers(path, tab[:, 0], "vertex numbers")
+    if nmark:
+        as_integers(path, tab[:, 3 + nattr], "boundary markers")
     first = int(ids[0])
     contiguous = bool((ids == first + np.arange(n)).all())
     return np.ascontiguousarray(tab[:, 1:3]), NodeIds(first, ids, contiguous, first)
@@ -118,10 +135,11 @@ def read_ele(path: str, ids: NodeIds) -> np.ndarray:
     nums = read_numbers(path, integer=True)
     if nums.size < 3:
         raise ValueError(f"{path}: missing header line '<#triangles> <nodes per triangle> <#attributes>'")
-    n, per, nattr = (int(x) for x in nums[:3])
+    n, per, nattr = as_integers(path, nums[:3], "header values").tolist()
     if per not in (3, 6):
         raise ValueError(f"{path}: nodes per triangle must be 3 or 6, got {per}")
     tab = _table(path, nums[3:], n, 1 + per + nattr, "triangles")
+    as_integers(path, tab[:, : 1 + per], "triangle numbers and vertex indices")  # (attributes are floats)
     return ids.to_index(tab[:, 1:4], path)
 
 
@@ -130,9 +148,9 @@ def read_neigh(path: str, num_triangles: int, first: int) -> np.ndarray:
     nums = read_numbers(path, integer=True)
     if nums.size < 2:
         raise ValueError(f"{path}: missing header line '<#triangles> <#neighbors>'")
-    n, per = int(nums[0]), int(nums[1])
+    n, per = as_integers(path, nums[:2], "header values").tolist()
     if n != num_triangles or per != 3:
         raise ValueError(f"{path}: expected {num_triangles} triangles with 3 neighbours, got {n} x {per}")
-    tab = _table(path, nums[2:], n, 4, "triangles").astype(np.int64)
+    tab = as_integers(path, _table(path, nums[2:], n, 4, "triangles"), "triangle and neighbour numbers")
     nb = tab[:, 1:]
     return np.where(nb < 0, -1, nb - first)

@@ -27,15 +27,15 @@ __all__ = ["Triangulation"]
 
 
 def _as_points(points) -> np.ndarray:
+    """Validated `(V, 2)` float32/float64 copy of `points` (never a view of the caller's array)."""
     pts = np.asarray(points)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ValueError(f"points must have shape (V, 2), got {pts.shape}")
-    if not np.issubdtype(pts.dtype, np.floating):
-        if not np.issubdtype(pts.dtype, np.number):
-            raise ValueError(f"points must be numeric, got dtype {pts.dtype}")
-        pts = pts.astype(np.float64)
-    if pts.dtype not in (np.float32, np.float64):
-        pts = pts.astype(np.float64)
+    kind = pts.dtype.kind
+    if kind == "c":
+        raise ValueError(f"points must be real numbers, got dtype {pts.dtype}")
+    if kind not in "iuf":  # bool, object, strings, dates, timedeltas
+        raise ValueError(f"points must be numeric, got dtype {pts.dtype}")
     if pts.shape[0] < 3:
         raise ValueError(f"need at least 3 points, got {pts.shape[0]}")
     if not np.isfinite(pts).all():  # (all(axis=1) costs 15x more: only to explain)
@@ -45,7 +45,8 @@ def _as_points(points) -> np.ndarray:
             f"points contain non-finite coordinates (NaN or inf) at {idx.size} index(es), "
             f"first: {idx[:5].tolist()}"
         )
-    return np.ascontiguousarray(pts)
+    # one copy, cast on the way (float32 kept, other types become float64)
+    return _aligned_copy(pts, pts.dtype if pts.dtype in (np.float32, np.float64) else np.float64)
 
 
 def _check_not_collinear(pts: np.ndarray) -> None:
@@ -164,16 +165,21 @@ _THREADED_TWINS_MIN = 1 << 15
 
 
 def _as_triangles(triangles, num_points: int) -> np.ndarray:
+    """Validated `(T, 3)` int32 copy of `triangles` (never a view of the caller's array)."""
     tris = np.asarray(triangles)
     if tris.ndim != 2 or tris.shape[1] != 3:
         raise ValueError(f"triangles must have shape (T, 3), got {tris.shape}")
     if tris.shape[0] == 0:
         raise ValueError("triangulation has no triangles")
-    if not np.issubdtype(tris.dtype, np.integer):
-        if np.issubdtype(tris.dtype, np.floating) and np.all(tris == np.round(tris)):
-            tris = tris.astype(np.int64)
-        else:
-            raise ValueError(f"triangles must hold integer vertex indices, got dtype {tris.dtype}")
+    kind = tris.dtype.kind
+    if kind == "f":  # integral floats are accepted (range-checked below, cast in the one copy)
+        with np.errstate(invalid="ignore"):
+            frac = np.fmod(tris, 1)  # NaN for NaN and inf
+        if not (frac == 0).all():
+            v = tris.reshape(-1)[np.flatnonzero(frac.reshape(-1) != 0)[0]]
+            raise ValueError(f"triangles must hold integer vertex indices, got {float(v)!r}")
+    elif kind not in "iu":  # bool, complex, object, strings, timedeltas
+        raise ValueError(f"triangles must hold integer vertex indices, got dtype {tris.dtype}")
     lo, hi = int(tris.min()), int(tris.max())
     if lo < 0 or hi >= num_points:
         raise ValueError(
