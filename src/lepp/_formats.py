@@ -55,12 +55,10 @@ class Polygons:
         return self.vertices[self.offsets[i] : self.offsets[i + 1]]
 
     def areas(self) -> np.ndarray:
-        """Shoelace area of every polygon, `(P,)` float64."""
+        """Shoelace area of every polygon, `(P,)` float64, relative to its first vertex (`PolygonMesh.areas`)."""
         from ._quality import _shoelace64
 
-        if self.num_polygons == 0:
-            return np.zeros(0)
-        return _shoelace64(self.points, self.offsets, self.vertices, np.arange(self.num_polygons))
+        return _shoelace64(self.points, self.offsets, self.vertices)
 
 
 def _meshio():
@@ -172,12 +170,14 @@ def polygon_cell_data(mesh, quality=None, domain=None) -> dict:
     """Per-polygon data written with a mesh: `{name: (P,) array}`.
 
     `polygon` (int32 index), for a `PolygonMesh` also `region` (int32
-    terminal-edge region) and `tips_repaired` (int32), then `area` and every
-    metric of `quality` (a `PolygonQuality`; computed when None; booleans as
-    int8), and `attribute` (float64) when `domain` (the `Domain` the mesh
-    was made from) is given.
+    terminal-edge region) and `tips_repaired` (int32), then `area` (float64
+    shoelace area relative to each polygon's first vertex, as
+    `PolygonMesh.areas()`, whatever JAX's x64 mode) and every other metric
+    of `quality` (a `PolygonQuality`; computed when None; booleans as int8),
+    and `attribute` (float64) when `domain` (the `Domain` the mesh was made
+    from) is given.
     """
-    from ._quality import METRICS, polygon_quality
+    from ._quality import METRICS, _shoelace64, polygon_quality
 
     P = int(np.asarray(mesh.offsets).shape[0] - 1)
     data = {"polygon": np.arange(P, dtype=np.int32)}
@@ -196,6 +196,7 @@ def polygon_cell_data(mesh, quality=None, domain=None) -> dict:
     for k in METRICS:
         v = np.asarray(getattr(q, k))
         data[k] = v.astype(np.int8) if v.dtype == bool else v
+    data["area"] = _shoelace64(mesh.points, mesh.offsets, mesh.vertices)
     return data
 
 

@@ -94,14 +94,14 @@ class PolygonMesh:
         return self.num_polygons
 
     def areas(self) -> np.ndarray:
-        """Shoelace area of every polygon from its vertex list, `(P,)` float64."""
-        p = self.points.astype(np.float64)[self.vertices]
-        nxt = np.arange(self.vertices.size) + 1
-        ends = self.offsets[1:] - 1
-        nxt[ends] = self.offsets[:-1]
-        q = p[nxt]
-        cross = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
-        return 0.5 * np.add.reduceat(cross, self.offsets[:-1]) if self.vertices.size else np.zeros(0)
+        """Shoelace area of every polygon from its vertex list, `(P,)` float64.
+
+        Computed relative to each polygon's first vertex (float32 points are
+        widened exactly), so it keeps its digits far from the origin.
+        """
+        from ._quality import _shoelace64
+
+        return _shoelace64(self.points, self.offsets, self.vertices)
 
     def counts(self) -> dict:
         """The mesh's headline numbers (the paper's Table 1 columns)."""

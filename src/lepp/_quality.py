@@ -7,7 +7,10 @@ all polygon vertices at once and reduced per polygon with JAX segment ops
 inner half-planes of the polygon's edges; it is computed for the non-convex
 polygons only (a convex polygon is its own kernel) from the interval that the
 other half-planes leave on every edge line, vectorised over polygons of
-similar size with NumPy in float64 (`kernel_areas`).
+similar size with NumPy in float64 (`kernel_areas`). Everything is computed
+relative to each polygon's first vertex (`_rings` gives it, with the next and
+previous vertex of every vertex), so that far from the origin only the small
+local differences are rounded (to float32 on JAX when x64 is off).
 
 | metric | meaning |
 |---|---|
@@ -57,11 +60,13 @@ class PolygonQuality:
     """Per-polygon quality metrics (NumPy arrays, all of shape `(P,)`).
 
     `area`, `perimeter`, `min_angle`, `max_angle`, `edge_ratio` and
-    `isoperimetric` have JAX's float dtype (float32 unless `jax_enable_x64`
-    is on; coordinates are taken relative to a vertex of each polygon, so
-    float32 keeps about 7 digits even far from the origin); `kernel_ratio` is
-    float64; counts are int32, `convex` and `star_shaped` bool. See the module docstring for the meaning
-    of each metric.
+    `isoperimetric` have JAX's float dtype for the input points (float32
+    unless `jax_enable_x64` is on); coordinates are taken relative to the
+    first vertex of each polygon, in float64 on the host, before they go to
+    JAX, so float32 keeps about 7 digits even far from the origin.
+    `kernel_ratio` is float64 (host); counts are int32, `convex` and
+    `star_shaped` bool. See the module docstring for the meaning of each
+    metric.
     """
 
     area: np.ndarray
@@ -296,15 +301,12 @@ def polygon_quality(mesh, offsets=None, vertices=None) -> PolygonQuality:
         raise ValueError("polygon vertex index out of range")
     N = verts.size
     sizes = np.diff(off)
-    owner = np.repeat(np.arange(P, dtype=np.int64), sizes)
-    pos = np.arange(N, dtype=np.int64)
-    nxt = pos + 1
-    prv = pos - 1
-    if N:
-        nxt[off[1:] - 1] = off[:-1]
-        prv[off[:-1]] = off[1:] - 1
-    ref = pts[verts[off[:-1]]][owner] if N else np.zeros((0, 2))
-    dtype = jnp.asarray(pts[:1]).dtype
+    _, nxt, prv, first, owner = _rings(off)
+    dtype = jnp.asarray(pts[:1]).dtype  # JAX's float dtype for the input's
+    # local coordinates, in float64 on the host (float32 input widened exactly): only these small
+    # differences go to JAX, maybe in float32
+    pts = pts.astype(np.float64, copy=False)
+    ref = pts[verts[first]]
     Nb, Pb = bucket_size(N), bucket_size(P)
     pad = Nb - N
 
@@ -349,16 +351,59 @@ def polygon_quality(mesh, offsets=None, vertices=None) -> PolygonQuality:
     )
 
 
-def _shoelace64(pts, off, verts, which) -> np.ndarray:
-    """float64 shoelace areas of the polygons `which` (host)."""
-    sizes = off[which + 1] - off[which]
-    idx = np.repeat(off[which], sizes) + (np.arange(sizes.sum()) - np.repeat(np.cumsum(sizes) - sizes, sizes))
-    nidx = idx + 1
-    ends = np.cumsum(sizes) - 1
-    nidx[ends] = off[which]
-    p = pts[verts[idx]].astype(np.float64)
-    q = pts[verts[nidx]].astype(np.float64)
-    r = np.repeat(pts[verts[off[which]]].astype(np.float64), sizes, axis=0)
-    p, q = p - r, q - r
-    starts = np.cumsum(sizes) - sizes
-    return 0.5 * np.add.reduceat(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1], starts)
+def _rings(offsets: np.ndarray, which: np.ndarray | None = None):
+    """Vertex positions of CSR polygons with their cyclic neighbours (host, NumPy).
+
+    **Arguments:** `offsets` `(P + 1,)` int64; `which` optional `(Q,)` int64
+    polygon ids (default: all, in order).
+
+    **Returns:** `(pos, nxt, prv, first, owner)`, each `(M,)` int64 over the
+    `M` vertices of the polygons `which`, polygon after polygon: `pos`,
+    `nxt`, `prv` and `first` are positions into the CSR `vertices` array
+    (the vertex itself, the next and previous one of its polygon,
+    cyclically, and its polygon's first vertex); `owner` is the index of its
+    polygon in `which` (`0..Q-1`). Without `which`, `pos` is `arange(N)`.
+    """
+    if which is None:
+        starts = offsets[:-1]
+        sizes = np.diff(offsets)
+        pos = np.arange(offsets[-1], dtype=np.int64)
+    else:
+        starts = offsets[which]
+        sizes = offsets[which + 1] - starts
+        pos = np.repeat(starts, sizes) + _ranks(sizes)
+    first = np.repeat(starts, sizes)
+    last = first + np.repeat(sizes, sizes) - 1
+    nxt = np.where(pos == last, first, pos + 1)
+    prv = np.where(pos == first, last, pos - 1)
+    owner = np.repeat(np.arange(sizes.size, dtype=np.int64), sizes)
+    return pos, nxt, prv, first, owner
+
+
+def _ranks(sizes: np.ndarray) -> np.ndarray:
+    """`[0, 1, .., sizes[0]-1, 0, 1, .., sizes[1]-1, ...]`, int64."""
+    return np.arange(int(sizes.sum()), dtype=np.int64) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+
+
+def _shoelace64(pts, off, verts, which=None) -> np.ndarray:
+    """Signed shoelace areas of CSR polygons in float64, relative to each polygon's first vertex (host).
+
+    **Arguments:** `pts` `(V, 2)` float (float32 is widened exactly);
+    `off` `(P + 1,)` int64; `verts` `(N,)` int; `which` optional `(Q,)`
+    int64 polygon ids (default: all).
+
+    **Returns:** `(Q,)` float64 (`(P,)` without `which`), positive for
+    counter-clockwise polygons. Every cross product is taken of the
+    differences `p_i - p_0`, `p_{i+1} - p_0`, which are exact for vertices
+    within a factor of 2 of each other (Sterbenz), so the area keeps its
+    digits far from the origin.
+    """
+    pts = np.asarray(pts).astype(np.float64, copy=False)
+    off = np.asarray(off, dtype=np.int64)
+    which = None if which is None else np.asarray(which, dtype=np.int64)
+    pos, nxt, _, first, owner = _rings(off, which)
+    r = pts[verts[first]]
+    p = pts[verts[pos]] - r
+    q = pts[verts[nxt]] - r
+    Q = off.size - 1 if which is None else which.size
+    return 0.5 * np.bincount(owner, weights=p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1], minlength=Q)

@@ -42,6 +42,7 @@ import jax
 import numpy as np
 
 from ._mesh import PolygonMesh, mesh as build_mesh
+from ._quality import _rings
 from ._triangulation import Triangulation, bucket_size
 from ._voronoi import voronoi_cells
 
@@ -120,16 +121,13 @@ def polygon_convexity(points, offsets, vertices, rtol: float = 1e-12) -> np.ndar
     if vertices.size == 0:
         return np.ones(P, dtype=bool)
     xy = np.asarray(points, dtype=np.float64)[vertices]
-    k = np.arange(vertices.size)
-    first = np.repeat(offsets[:-1], np.diff(offsets))
-    last = np.repeat(offsets[1:] - 1, np.diff(offsets))
-    nxt = np.where(k == last, first, k + 1)
-    prv = np.where(k == first, last, k - 1)
+    _, nxt, prv, _, owner = _rings(offsets)
+    # edge vectors: differences of nearby points, exact far from the origin too
     e_in = xy - xy[prv]
     e_out = xy[nxt] - xy
     cross = e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]
     ok = cross >= -rtol * np.hypot(*e_in.T) * np.hypot(*e_out.T)
-    bad = np.bincount(np.repeat(np.arange(P), np.diff(offsets)), weights=~ok, minlength=P)
+    bad = np.bincount(owner, weights=~ok, minlength=P)
     return bad == 0
 
 

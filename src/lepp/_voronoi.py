@@ -12,7 +12,10 @@ domain polygon clipped by the bisector half-planes of the site's Voronoi
 neighbours (`ridge_points`); that is only the cells along the domain border,
 about `O(sqrt(n))` of them, so a Python loop over them is cheap.
 
-Everything here runs on the host (NumPy + SciPy); nothing is jittable.
+Qhull and the clipping work on coordinates about the domain's bounding-box
+centre (the corners are shifted back at the end), so cells far from the origin
+(UTM-like coordinates) keep their digits. Everything here runs on the host
+(NumPy + SciPy); nothing is jittable.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import dataclasses
 
 import numpy as np
 
-from ._quality import _shoelace64
+from ._quality import _ranks, _shoelace64
 
 __all__ = ["VoronoiCells", "voronoi_cells", "unit_square"]
 
@@ -94,8 +97,8 @@ def _as_domain(domain, sites: np.ndarray) -> np.ndarray:
     from scipy.spatial import ConvexHull
 
     if isinstance(domain, str):
-        if domain == "hull":
-            return sites[ConvexHull(sites).vertices]  # counter-clockwise in 2-D
+        if domain == "hull":  # counter-clockwise in 2-D; Qhull sees coordinates about the sites' bbox centre
+            return sites[ConvexHull(sites - _bbox_centre(sites)).vertices]
         if domain in ("square", "unit-square"):
             return unit_square()
         raise ValueError(f"unknown domain {domain!r}; use 'hull', 'square' or a (D, 2) convex polygon")
@@ -182,7 +185,11 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     tol = 1e-12 * scale
     if not _inside(sites, poly, tol).all():
         raise ValueError("every point must lie inside the domain")
-    vor = Voronoi(sites)
+    # everything below works about the domain's bbox centre (exact differences for nearby points),
+    # so that Qhull and the clipping keep their digits far from the origin; corners are shifted back last
+    origin = _bbox_centre(poly)
+    local, local_poly = sites - origin, poly - origin
+    vor = Voronoi(local)
     n = sites.shape[0]
 
     # Qhull's regions as CSR over its vertex array (-1 = the vertex at infinity)
@@ -208,7 +215,7 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     # domain edges each finite cell crosses (a corner on their outer side)
     fin_owner = np.repeat(np.arange(fin_off.size - 1), np.diff(fin_off))
     crossed = np.zeros((fin_off.size - 1, poly.shape[0]), dtype=bool)
-    for e, (p0, p1) in enumerate(zip(poly, np.roll(poly, -1, axis=0))):
+    for e, (p0, p1) in enumerate(zip(local_poly, np.roll(local_poly, -1, axis=0))):
         d = p1 - p0
         out = d[0] * (fin_xy[:, 1] - p0[1]) - d[1] * (fin_xy[:, 0] - p0[0]) < -tol * np.hypot(*d)
         crossed[:, e] = np.bincount(fin_owner, weights=out, minlength=fin_off.size - 1) > 0
@@ -231,9 +238,9 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     clipped = np.flatnonzero(~good)
     slot = np.full(n, -1, dtype=np.int64)
     slot[fin_ids] = np.arange(fin_ids.size)
-    dom = [tuple(p) for p in poly.tolist()]
+    dom = [tuple(p) for p in local_poly.tolist()]
     edges = [(float(q[1] - p[1]), float(p[0] - q[0]), float((q[1] - p[1]) * p[0] - (q[0] - p[0]) * p[1]))
-             for p, q in zip(poly, np.roll(poly, -1, axis=0))]
+             for p, q in zip(local_poly, np.roll(local_poly, -1, axis=0))]
     extra = {}
     for i in clipped.tolist():
         k = slot[i]
@@ -244,10 +251,10 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
                 if not cell:
                     break
         else:  # unbounded: the domain clipped by the bisectors with every Voronoi neighbour
-            px, py = sites[i]
+            px, py = local[i]
             cell = dom
             for j in nb[nb_off[i] : nb_off[i + 1]].tolist():
-                qx, qy = sites[j]
+                qx, qy = local[j]
                 cell = _clip(cell, qx - px, qy - py, 0.5 * (qx * qx + qy * qy - px * px - py * py))
                 if not cell:
                     break
@@ -262,6 +269,7 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     for i, cell in extra.items():
         if cell:
             xy[offsets[i] : offsets[i + 1]] = cell
+    xy += origin
     return VoronoiCells(
         sites=sites,
         points=xy,
@@ -273,10 +281,6 @@ def voronoi_cells(points, domain="hull") -> VoronoiCells:
     )
 
 
-def _ranks(size: np.ndarray) -> np.ndarray:
-    """`[0, 1, .., size[0]-1, 0, 1, .., size[1]-1, ...]` as int64."""
-    total = int(size.sum())
-    if total == 0:
-        return np.zeros(0, dtype=np.int64)
-    starts = np.concatenate([[0], np.cumsum(size)[:-1]])
-    return np.arange(total, dtype=np.int64) - np.repeat(starts, size)
+def _bbox_centre(xy: np.ndarray) -> np.ndarray:
+    """Centre of the bounding box of `(N, 2)` float64 points, `(2,)` float64: the local origin."""
+    return 0.5 * (xy.min(axis=0) + xy.max(axis=0))
