@@ -8,6 +8,7 @@ flat arrays; drivers run them and return NumPy arrays.
 from ._triangulation import Triangulation, bucket_size
 from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
 from ._labels import half_edge_lengths2
+from ._exact import longest_edges_exact, normalized_points
 from ._pointer_jumping import NOT_CONVERGED, first_marked
 from ._regions import Regions, find_regions, region_parents
 from ._fans import fan_starts
@@ -41,6 +42,7 @@ from ._batch import (
     analyze_stack,
     analyze_union,
     batch_mesh,
+    stack_longest_edges,
     bucket_shapes,
     shard_batch,
 )
@@ -52,6 +54,8 @@ __all__ = [
     "bucket_size",
     "EdgeLabel",
     "longest_edges",
+    "longest_edges_exact",
+    "normalized_points",
     "edge_labels",
     "is_frontier",
     "half_edge_lengths2",
@@ -88,6 +92,7 @@ __all__ = [
     "shard_batch",
     "analyze_stack",
     "analyze_union",
+    "stack_longest_edges",
     "analyze_batch",
 ]
 

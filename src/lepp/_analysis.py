@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import dataclasses
 
+import jax.numpy as jnp
 import numpy as np
 
 from ._errors import raise_on_error
-from ._labels import edge_labels, longest_edges
+from ._exact import longest_edges_exact
+from ._labels import edge_labels
 from ._reductions import (
     region_areas,
     region_perimeters,
@@ -62,7 +64,7 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     number of regions); the stages it calls are.
     """
     pts, tris, twins, cut, valid_j = tri.device_arrays()
-    longest = longest_edges(pts, tris)
+    longest = jnp.asarray(longest_edges_exact(tri.points, tri.triangles))  # float64, exactly (lepp._exact)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid_j)
     # every stage is dispatched before the host first waits on an error code

@@ -37,6 +37,7 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from ._analysis import RegionAnalysis
 from ._errors import KernelError
+from ._exact import longest_edges_exact
 from ._labels import edge_labels, longest_edges
 from ._reductions import (
     region_areas,
@@ -58,6 +59,7 @@ __all__ = [
     "analyze_stack",
     "analyze_union",
     "analyze_batch",
+    "stack_longest_edges",
 ]
 
 #: Name of the mesh axis the batch is sharded over.
@@ -507,6 +509,20 @@ def _batched(f, mesh: Mesh | None, method: str):
     return jax.jit(g)
 
 
+def stack_longest_edges(stack: Triangulation) -> np.ndarray:
+    """`lepp.longest_edges_exact` of every item of a stacked triangulation (host).
+
+    **Arguments:** `stack` with `points` `(B, V, 2)` and `triangles`
+    `(B, T, 3)` (a `TriangulationBatch.stack` or `TriangulationUnion.packed.stack`,
+    before `shard_batch`).
+
+    **Returns:** `(B, T)` int32, decided exactly from the float64 widening of
+    the points (`lepp._exact`).
+    """
+    points, triangles = np.asarray(stack.points), np.asarray(stack.triangles)
+    return np.stack([longest_edges_exact(p, t) for p, t in zip(points, triangles)])
+
+
 def _cut(twins, constrained):
     """`Triangulation.region_twins` inside jit: constrained half-edges become boundary."""
     return jnp.where(constrained, twins.shape[0], twins).astype(twins.dtype)
@@ -524,8 +540,13 @@ def _region_offsets(root, valid, triangle_offsets):
     return before[triangle_offsets]
 
 
-def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, method: str) -> RegionArrays:
-    """The stages of `lepp.analyze`, each jitted over the batch axis (staged: faster on XLA:CPU)."""
+def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, method: str,
+             longest=None) -> RegionArrays:
+    """The stages of `lepp.analyze`, each jitted over the batch axis (staged: faster on XLA:CPU).
+
+    `longest` `(B, T)` int32 from `stack_longest_edges`, or None to decide the
+    longest edges inside, in the points' dtype.
+    """
     if method not in ("vmap", "map"):
         raise ValueError(f"unknown method {method!r}; use 'vmap' or 'map'")
 
@@ -534,7 +555,8 @@ def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, metho
 
     pts, tris, twins, valid = stack.points, stack.triangles, stack.twins, stack.valid
     cut = run(_cut, twins, stack.constrained)
-    longest = run(longest_edges, pts, tris)
+    if longest is None:
+        longest = run(longest_edges, pts, tris)
     labels = run(edge_labels, longest, cut)
     reg = run(find_regions, longest, cut, valid)
     area = run(region_areas, pts, tris, reg.region)
@@ -549,7 +571,8 @@ def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, metho
 
 
 def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,
-                  mesh: Mesh | None = None, method: Literal["vmap", "map"] = "vmap") -> RegionArrays:
+                  mesh: Mesh | None = None, method: Literal["vmap", "map"] = "vmap",
+                  longest=None) -> RegionArrays:
     """Labels, regions and per-region reductions of every item of a padded stack.
 
     **Arguments:**
@@ -561,6 +584,11 @@ def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,
     - `method`: `"vmap"` runs the kernels under `jax.vmap` (all items of a
       device at once: best for many small items); `"map"` under `lax.map`
       (one item after another in one program: large items).
+    - `longest`: `(B, T)` int32, every triangle's longest edge decided
+      exactly on the host (`stack_longest_edges` of the stack, placed like
+      the batch), as `analyze_batch` passes it. None decides them inside the
+      kernels from the points in their own dtype: float32 unless JAX's x64
+      mode is on, so near-ties may go the other way (docs/jax.md).
 
     **Returns:** a `RegionArrays` with leading axis `B`; item `i` equals the
     single-triangulation kernels on `batch.item(i)` padded to `(T, V)`.
@@ -568,15 +596,15 @@ def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,
     which does).
     """
     _check_mesh(batch.stack.triangles.shape[0], mesh, "batch size")
-    return _analyze(batch.stack, mesh, vertex_counts, method)
+    return _analyze(batch.stack, mesh, vertex_counts, method, longest)
 
 
 def analyze_union(union: TriangulationUnion, *, vertex_counts: bool = True,
-                  mesh: Mesh | None = None) -> UnionAnalysis:
+                  mesh: Mesh | None = None, longest=None) -> UnionAnalysis:
     """Labels, regions and per-region reductions of a disjoint union, one kernel call per shard.
 
-    **Arguments:** as `analyze_stack`; the number of shards must be a
-    multiple of `mesh.size`.
+    **Arguments:** as `analyze_stack` (`longest` is `(S, T)`, one row per
+    shard); the number of shards must be a multiple of `mesh.size`.
 
     **Returns:** a `UnionAnalysis`: per-shard `RegionArrays` over the union's
     slots (global triangle and region ids) and each item's first region id.
@@ -584,7 +612,7 @@ def analyze_union(union: TriangulationUnion, *, vertex_counts: bool = True,
     `union.split` turns it into per-item results.
     """
     _check_mesh(union.packed.stack.triangles.shape[0], mesh, "number of shards")
-    arrays = _analyze(union.packed.stack, mesh, vertex_counts, "map")
+    arrays = _analyze(union.packed.stack, mesh, vertex_counts, "map", longest)
     offsets = union.triangle_offsets
     offsets = jnp.asarray(offsets) if mesh is None else _put(offsets, mesh)
     region_offsets = _batched(_region_offsets, mesh, "map")(arrays.root, union.packed.stack.valid, offsets)
@@ -624,19 +652,24 @@ def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stac
                          "analyze_stack / analyze_union on each process's items (docs/jax.md)")
     run_on = mesh if mesh.size > 1 else None  # one device: no shard_map (same programs as without)
     if form == "stack":
-        batch = shard_batch(TriangulationBatch.from_triangulations(
-            tris, num_triangles=num_triangles, num_points=num_points, batch_size=batch_size), mesh)
-        res = analyze_stack(batch, vertex_counts=vertex_counts, mesh=run_on)
+        batch = TriangulationBatch.from_triangulations(
+            tris, num_triangles=num_triangles, num_points=num_points, batch_size=batch_size)
+        batch = batch.pad_batch(-(-batch.batch_size // mesh.size) * mesh.size)  # as shard_batch would
+        longest = _put(stack_longest_edges(batch.stack), mesh)
+        batch = shard_batch(batch, mesh)
+        res = analyze_stack(batch, vertex_counts=vertex_counts, mesh=run_on, longest=longest)
         err = np.asarray(res.error)
         where = [f"item {i}" for i in range(err.size)]
         out = batch.split(res)
     elif form == "union":
         if batch_size is not None:
             raise ValueError("batch_size applies to form='stack' only")
-        union = shard_batch(TriangulationUnion.from_triangulations(
+        union = TriangulationUnion.from_triangulations(
             tris, shard_triangles=shard_triangles, shard_multiple=mesh.size,
-            num_triangles=num_triangles, num_points=num_points), mesh)
-        res = analyze_union(union, vertex_counts=vertex_counts, mesh=run_on)
+            num_triangles=num_triangles, num_points=num_points)
+        longest = _put(stack_longest_edges(union.packed.stack), mesh)
+        union = shard_batch(union, mesh)
+        res = analyze_union(union, vertex_counts=vertex_counts, mesh=run_on, longest=longest)
         err = np.asarray(res.arrays.error)
         K = union.triangle_offsets.shape[1] - 1
         where = [f"items {s * K}..{min(len(tris), (s + 1) * K) - 1} (one union shard)" for s in range(err.size)]

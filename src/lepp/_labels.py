@@ -74,19 +74,31 @@ def longest_edges(points: jax.Array, triangles: jax.Array) -> jax.Array:
     return longest_from_lengths2(half_edge_lengths2(points, triangles), triangles)
 
 
-@jax.jit
-def longest_from_lengths2(lengths2: jax.Array, triangles: jax.Array) -> jax.Array:
-    """`longest_edges` from the squared half-edge lengths `(T, 3)` of `half_edge_lengths2`. Jittable."""
-    b = jnp.roll(triangles, -1, axis=1)
-    lo = jnp.minimum(triangles, b)
-    hi = jnp.maximum(triangles, b)
+def edge_order_argmax(lengths2, triangles, xp=jnp):
+    """Winner of every row's three edges under the strict edge order (module docs).
+
+    **Arguments:** `lengths2` `(T, 3)` squared half-edge lengths (float, or
+    Python integers in an object array when `xp` is NumPy); `triangles`
+    `(T, 3)` int; `xp`: `jax.numpy` (jittable) or `numpy` (host).
+
+    **Returns:** `(T,)` int32 local index of the greatest edge.
+    """
+    b = xp.roll(triangles, -1, axis=1)
+    lo = xp.minimum(triangles, b)
+    hi = xp.maximum(triangles, b)
     l2 = lengths2
 
     def gt(i, k):
-        return _greater(l2[:, i], lo[:, i], hi[:, i], l2[:, k], lo[:, k], hi[:, k])
+        return xp.asarray(_greater(l2[:, i], lo[:, i], hi[:, i], l2[:, k], lo[:, k], hi[:, k]), dtype=bool)
 
     # three pairwise comparisons, no gather of the winner's key
-    return jnp.where(gt(1, 0), jnp.where(gt(2, 1), 2, 1), jnp.where(gt(2, 0), 2, 0)).astype(jnp.int32)
+    return xp.where(gt(1, 0), xp.where(gt(2, 1), 2, 1), xp.where(gt(2, 0), 2, 0)).astype(xp.int32)
+
+
+@jax.jit
+def longest_from_lengths2(lengths2: jax.Array, triangles: jax.Array) -> jax.Array:
+    """`longest_edges` from the squared half-edge lengths `(T, 3)` of `half_edge_lengths2`. Jittable."""
+    return edge_order_argmax(lengths2, triangles)
 
 
 def longest_mask(longest: jax.Array) -> jax.Array:

@@ -10,12 +10,14 @@ import time
 from typing import Iterator
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 from ._boundary import tree_walk
 from ._errors import MeshError, raise_on_error
 from ._fans import per_half_edge
-from ._labels import edge_labels, is_frontier, longest_edges
+from ._exact import longest_edges_exact, normalized_points
+from ._labels import edge_labels, is_frontier
 from ._regions import find_regions
 from ._threads import Beside
 from ._repair import (Criterion, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
@@ -160,7 +162,8 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     t0 = time.perf_counter()
     pts, tris, twins, cut, valid = tri.device_arrays()
     twins_np, valid_np = np.asarray(tri.twins), np.asarray(tri.valid)
-    longest = longest_edges(pts, tris)
+    longest_np = longest_edges_exact(tri.points, tri.triangles)  # from float64, exactly (lepp._exact)
+    longest = jnp.asarray(longest_np)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
@@ -172,7 +175,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     times["labels_regions"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    points_np = np.asarray(tri.points)
+    points_np = normalized_points(tri.points)  # the repair's areas, clear of overflow (exact scaling)
     tris_np = np.asarray(tri.triangles)
     frontier = np.asarray(frontier_j)
     bars = np.flatnonzero(np.asarray(barrier_j))
@@ -180,7 +183,6 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     links_j = tree_links(tris, twins, longest, frontier_j)
     runs_j = vertex_runs(pts, tris, code_j)  # on the device while the host repairs tips
     found = tips_at(bars, tris_np, twins_np, frontier)
-    longest_np = np.asarray(longest)
     links = np.array(links_j)  # cut_links writes to it
     # where pinches may be, beside the tip repair (a second thread, lepp._threads)
     pinch = Beside(lambda b=bars: pinch_candidates(*runs_j, b, tris_np),

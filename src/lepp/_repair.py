@@ -41,7 +41,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ._fans import next_half_edge, per_half_edge
-from ._labels import longest_edges
+from ._exact import longest_edges_exact
 from ._reductions import _per_vertex_sums, many_runs, run_code
 from ._threads import side_by_side
 from ._trees import subtree_sums, tree_levels, tree_links
@@ -386,7 +386,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     if criterion == "none" or tips.size == 0:
         return RepairResult(parent, np.zeros(0, np.int64), tips, barrier)
     if links is None:
-        longest = np.asarray(longest_edges(jnp.asarray(points), jnp.asarray(triangles)))
+        longest = longest_edges_exact(points, triangles)
         links = np.asarray(tree_links(jnp.asarray(triangles), jnp.asarray(twins, dtype=jnp.int32), jnp.asarray(longest),
                                       jnp.asarray(frontier)))
     # the candidate edges of the tips and the subtree areas of their trees, side by side (lepp._threads)

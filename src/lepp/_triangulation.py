@@ -20,6 +20,7 @@ from typing import Literal
 import jax
 import numpy as np
 
+from ._exact import fix_orientations, normalized_points
 from ._fans import next_half_edge, prev_half_edge
 from ._threads import Beside, side_by_side
 
@@ -99,8 +100,12 @@ def _check_all_used(pts: np.ndarray, tris: np.ndarray, method: str) -> None:
 
 
 def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
-    """Delaunay triangles and neighbours (`-1` on the boundary) of a checked point set."""
-    p64 = pts.astype(np.float64)
+    """Delaunay triangles and neighbours (`-1` on the boundary) of a checked point set.
+
+    `pts` `(V, 2)` float64, normalised (`lepp._exact.normalized_points`):
+    Triangle's exact predicates then neither overflow nor underflow.
+    """
+    p64 = np.ascontiguousarray(pts, dtype=np.float64)
     if method == "triangle":
         import triangle as tr
 
@@ -576,15 +581,19 @@ class Triangulation:
         def twins_of(t, flipped):
             return build_twins(t, V) if neighbors is None else twins_from_neighbors(t, neighbors, flipped)
 
+        geo = normalized_points(pts)  # the geometry is decided in float64, exactly scaled (lepp._exact)
+
         def corner_scan(t):  # signed areas and, for the overlap check, ray crossings: one gather of the corners
-            corners = _corner_coordinates(pts, t)
+            corners = _corner_coordinates(geo, t)
             crossings = _ray_crossings(t, corners[3:], V) if check_overlap else None
-            return _double_areas(*corners), crossings
+            area2 = _double_areas(*corners)
+            fix_orientations(geo, t, area2)
+            return area2, crossings
 
         # twins in a second thread beside the corner scan, for the triangles as
         # given: right unless some are clockwise (none in Triangle's output, a
         # sample tells Qhull's apart)
-        threaded = T >= _THREADED_TWINS_MIN and bool((_signed_double_areas(pts, tris[:1024]) > 0).all())
+        threaded = T >= _THREADED_TWINS_MIN and bool((_signed_double_areas(geo, tris[:1024]) > 0).all())
         guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threaded=threaded)
         try:
             area2, crossings = corner_scan(tris)
@@ -594,12 +603,12 @@ class Triangulation:
         if flipped.any():
             twins = twins_of(tris, flipped)
             if check_overlap:  # the wedges of the flipped triangles turn the other way
-                crossings = _ray_crossings(tris, _corner_coordinates(pts, tris)[3:], V)
+                crossings = _ray_crossings(tris, _corner_coordinates(geo, tris)[3:], V)
         else:
             twins = guess.result()
         _check_manifold_vertices(tris, twins, V)
         if check_overlap:
-            _check_embedded(pts, tris, twins, crossings)
+            _check_embedded(geo, tris, twins, crossings)
         tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
         return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
 
@@ -622,8 +631,9 @@ class Triangulation:
         The output vertices are the input points in input order.
         """
         pts = _as_points(points)
-        _check_point_set(pts)
-        tris, nb = _delaunay(pts, method)
+        geo = normalized_points(pts)  # exact power-of-two scaling: no overflow or underflow in the predicates
+        _check_point_set(geo)
+        tris, nb = _delaunay(geo, method)
         return cls.from_arrays(pts, tris, nb, check_overlap=False, reorder=reorder)
 
     @classmethod

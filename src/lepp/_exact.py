@@ -1,0 +1,262 @@
+"""Topology decisions from the input's float64 coordinates, exactly (host, NumPy).
+
+The mesh's topology rests on one geometric decision per triangle: which of
+its three edges is the longest under the strict edge order
+`(squared length, smaller vertex id, larger vertex id)`. lepp takes it from
+the user's coordinates widened to float64 (float32 widens exactly), never
+from a float32 copy, whatever JAX's x64 mode, and it takes it *exactly*:
+
+1. **Normalise by a power of two.** `normalized_points` scales the points by
+   `2^-k` so the largest `|coordinate|` lies in `[0.5, 1)`. That is exact and
+   changes no decision (every predicate is homogeneous), and it keeps squared
+   lengths and Triangle's predicates clear of overflow and underflow at any
+   scale. Point sets whose nonzero coordinates span more than `2^MAX_RANGE_BITS`
+   in magnitude are refused: below that, no difference of two coordinates,
+   nor a product of four of them, leaves float64's normal range.
+2. **Filter in float32, certified.** The points are centred on their
+   bounding box, scaled by a power of two to `[-1, 1]` and rounded to
+   float32; a jitted kernel takes the longest edge from those squared lengths
+   together with a rigorous error bound (`filter_bound`): the rounding of
+   every coordinate (at most `delta`), of the difference, the square and the
+   sum. Where the longest edge's lower bound beats both other edges' upper
+   bounds the answer is certain: the exact squared lengths order the same
+   way. This is the same computation in both JAX modes.
+3. **float64, then exact.** The few uncertain triangles come back to the
+   host: float64 decides those whose longest length beats the others by
+   more than `2^-48` relative (float64 lengths carry at most `4u` relative
+   error, `u = 2^-53`, with no underflow after normalisation). The rest,
+   ties and near-ties, are decided exactly: in float64 where every
+   difference, square and sum is error-free (checked with the two-sum and
+   two-product error terms, which covers integer and dyadic lattices),
+   otherwise with Python integers. True ties are broken by the vertex ids.
+
+`longest_edges_exact` is the host entry point; `certified_longest` is the
+jittable kernel.
+"""
+
+from __future__ import annotations
+
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ._labels import edge_order_argmax, half_edge_lengths2, longest_from_lengths2
+
+__all__ = ["MAX_RANGE_BITS", "normalized_points", "filter_frame", "filter_bound", "certified_longest",
+           "longest_edges_exact", "fix_orientations"]
+
+#: Nonzero coordinate magnitudes may span at most `2^MAX_RANGE_BITS`.
+MAX_RANGE_BITS = 120
+
+# in float64, a triangle is certain when its longest squared length beats the others by this relative margin
+_FILTER64 = 2.0**-48
+
+
+def normalized_points(points) -> np.ndarray:
+    """The points scaled by a power of two so the largest `|coordinate|` is in `[0.5, 1)`.
+
+    **Arguments:** `points` `(V, 2)` float32 or float64, finite.
+
+    **Returns:** a new `(V, 2)` float64 C-contiguous array (host). The scaling
+    is exact. Raises `ValueError` when the nonzero `|coordinates|` span more
+    than `2^MAX_RANGE_BITS` (module docs), naming the two extremes.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    a = np.abs(p)
+    top, low = float(a.max(initial=0.0)), float(a.min(initial=0.0))
+    if top == 0.0:
+        return np.array(p, order="C")
+    if low == 0.0:
+        low = float(a[a > 0].min())
+    k = int(np.frexp(top)[1])  # top = f 2^k, f in [0.5, 1)
+    if np.frexp(low)[1] <= k - MAX_RANGE_BITS:
+        raise ValueError(
+            f"coordinates span too many orders of magnitude: smallest nonzero |coordinate| {low:.3g}, "
+            f"largest {top:.3g}; lepp decides topology exactly only within a ratio of 2^{MAX_RANGE_BITS} "
+            f"(about {2.0**MAX_RANGE_BITS:.1e}): round the tiny ones to 0 or translate the points"
+        )
+    # a product with a power of two is exact here; ldexp only where 2^-k is not a float
+    return p * 2.0**-k if abs(k) < 1000 else np.ldexp(p, -k)
+
+
+def filter_frame(points) -> tuple[np.ndarray, np.ndarray, float]:
+    """The float32 coordinates the filter kernel reads, and their error bound (host).
+
+    **Arguments:** `points` `(V, 2)` float32 or float64.
+
+    **Returns:** `(normalized, frame, delta)`: `normalized_points(points)`
+    `(V, 2)` float64; `frame` `(V, 2)` float32, those points centred on their
+    bounding box and scaled by a power of two to about `[-1, 1]`; `delta`, a
+    bound on `|frame - exact|` for every coordinate, where `exact` is the
+    same centring and scaling in exact arithmetic (a power-of-two multiple of
+    the input translated: every comparison of squared lengths is the same).
+    Works column by column (reductions and broadcasts over a length-2 axis
+    are slow in NumPy).
+    """
+    p = normalized_points(points)
+    frame = np.empty(p.shape, np.float32)
+    cols = [p[:, d] for d in range(p.shape[1])]
+    bounds = [(float(c.min(initial=0.0)), float(c.max(initial=0.0))) for c in cols]
+    half = max((hi - lo) / 2 for lo, hi in bounds)
+    scale = 2.0 ** -int(np.frexp(half)[1]) if half > 0 else 1.0
+    for d, (c, (lo, hi)) in enumerate(zip(cols, bounds)):
+        frame[:, d] = (c - (lo + hi) / 2) * scale
+    # float64 centring (u64 |q|) and float32 rounding (u32 |q|), or 2^-150 absolute if subnormal
+    delta = 1.01 * 2.0**-24 * (half * scale * (1 + 2.0**-40)) + 2.0**-140
+    return p, frame, delta
+
+
+def filter_bound(lengths2: jax.Array, delta) -> jax.Array:
+    """Bound on `|lengths2 - exact squared length|` for lengths computed from the filter frame.
+
+    **Arguments:** `lengths2` `(..., 3)` float32 from `half_edge_lengths2` of
+    the frame; `delta` the frame's coordinate error (`filter_frame`).
+
+    **Returns:** `(..., 3)` float32. With `E = 2 delta` the error of each
+    coordinate difference before rounding, the squares of the differences
+    move by at most `E (2 |d| + E)` each, `|dx| + |dy| <= sqrt(2 l)`, and the
+    float32 difference, square and sum add `4 u l` (`u = 2^-24`). The bound
+    doubles the rounding term and rounds the constants up, which also covers
+    the rounding of the bound and of the comparison themselves. Jittable.
+    """
+    u = 2.0**-24
+    e = 2 * delta
+    return 8 * u * lengths2 + 3 * e * jnp.sqrt(lengths2) + 2 * e * e + 2.0**-120
+
+
+def certified_longest(frame: jax.Array, triangles: jax.Array, delta) -> tuple[jax.Array, jax.Array]:
+    """Longest edge of every triangle from float32 squared lengths, and where that is not certain.
+
+    **Arguments:** `frame` `(V, 2)` float32 and `delta` from `filter_frame`;
+    `triangles` `(T, 3)` int32.
+
+    **Returns:** `(longest, uncertain)`: `(T,)` int32, the local index of the
+    greatest edge under the edge order of the float32 lengths, and `(T,)`
+    bool, True where another edge's upper bound reaches the longest one's
+    lower bound (`filter_bound`): only there can the exact order differ.
+    Triangles with three equal vertex ids (padding) are never uncertain.
+    Jittable; outside jit it runs two jitted stages (the squared lengths,
+    then the decision), like `lepp.longest_edges`.
+    """
+    return _decide(half_edge_lengths2(frame, triangles), triangles, delta)
+
+
+@jax.jit
+def _decide(l2, triangles, delta):
+    longest = longest_from_lengths2(l2, triangles)
+    err = filter_bound(l2, delta)
+    lower = jnp.take_along_axis(l2 - err, longest[:, None], axis=1)
+    close = ((l2 + err) >= lower).sum(axis=1) >= 2  # the winner itself always counts once
+    padding = (triangles[:, 0] == triangles[:, 1]) & (triangles[:, 1] == triangles[:, 2])
+    return longest, close & ~padding
+
+
+def longest_edges_exact(points, triangles) -> np.ndarray:
+    """Local index (0, 1 or 2) of every triangle's longest edge, decided exactly (host).
+
+    **Arguments:** `points` `(V, 2)` float32 or float64 (the user's
+    coordinates; float32 is widened exactly); `triangles` `(T, 3)` int.
+
+    **Returns:** `(T,)` int32 `j` such that half-edge `3t + j` is the longest
+    edge of triangle `t` under the order `(squared length, smaller vertex id,
+    larger vertex id)` of the exact squared lengths of the given coordinates.
+    The same in every JAX mode, invariant under power-of-two scaling, under
+    exact translations, and under permutations of the triangles and of the
+    vertices inside a triangle. Padding triangles `(v, v, v)` get 0. Not
+    jittable (it finishes uncertain triangles on the host); for a jittable
+    decision in the points' own dtype use `lepp.longest_edges`.
+    """
+    p, frame, delta = filter_frame(points)
+    tris = np.ascontiguousarray(triangles, dtype=np.int32)
+    longest, uncertain = certified_longest(jnp.asarray(frame), jnp.asarray(tris), np.float32(delta))
+    longest = np.array(longest)
+    idx = np.flatnonzero(np.asarray(uncertain))
+    if idx.size:
+        longest[idx] = _exact_longest(p, tris[idx])
+    return longest
+
+
+def _two_sum_error(a, b, s):
+    """The rounding error of `s = fl(a + b)`: `a + b = s + error` exactly (Knuth's two-sum)."""
+    bb = s - a
+    return (a - (s - bb)) + (b - bb)
+
+
+def _square_error(a, sq):
+    """The rounding error of `sq = fl(a * a)` (Dekker's product with Veltkamp's split)."""
+    c = 134217729.0 * a  # 2^27 + 1
+    hi = c - (c - a)
+    lo = a - hi
+    return ((hi * hi - sq) + 2 * hi * lo) + lo * lo
+
+
+def _exact_longest(p: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """`longest_edges_exact` for a few triangles of normalised points `p` (module docs, step 3)."""
+    x, y = p[:, 0][tris], p[:, 1][tris]  # (n, 3): corner j of each triangle
+    xn, yn = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
+    dx, dy = xn - x, yn - y
+    sx, sy = dx * dx, dy * dy
+    l2 = sx + sy
+    out = edge_order_argmax(l2, tris, np)
+    close = (l2 >= l2.max(axis=1, keepdims=True) * (1 - _FILTER64)).sum(axis=1) >= 2
+    error_free = ((_two_sum_error(xn, -x, dx) == 0) & (_two_sum_error(yn, -y, dy) == 0)
+                  & (_square_error(dx, sx) == 0) & (_square_error(dy, sy) == 0)
+                  & (_two_sum_error(sx, sy, l2) == 0)).all(axis=1)
+    rest = np.flatnonzero(close & ~error_free)
+    if rest.size:
+        out[rest] = edge_order_argmax(_integer_lengths2(x[rest], y[rest]), tris[rest], np)
+    return out
+
+
+def _integer_corners(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Corners `(n, 3)` float64 as Python integers (object arrays) over one power of two per row.
+
+    Each triangle's six coordinates become integers over a common
+    power-of-two denominator (the smallest exponent among them): exact, and
+    the same positive factor for the whole row, so differences, squared
+    lengths and orientations compare exactly within a row.
+    """
+    c = np.concatenate([x, y], axis=1)  # (n, 6)
+    m, e = np.frexp(c)
+    mant = np.ldexp(m, 53).astype(np.int64)  # c = mant 2^(e - 53) exactly
+    e = np.where(mant != 0, e, np.iinfo(np.int32).max)
+    shift = e - e.min(axis=1, keepdims=True)
+    shift[mant == 0] = 0
+    ints = mant.astype(object) << shift.astype(object)
+    return ints[:, :3], ints[:, 3:]
+
+
+def _integer_lengths2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Exact squared edge lengths, `(n, 3)` object (Python integers; comparable within a row)."""
+    xi, yi = _integer_corners(x, y)
+    dx = np.roll(xi, -1, axis=1) - xi
+    dy = np.roll(yi, -1, axis=1) - yi
+    return dx * dx + dy * dy
+
+
+def fix_orientations(p: np.ndarray, triangles: np.ndarray, area2: np.ndarray) -> None:
+    """Replace the uncertain float64 doubled areas by their exact sign, in place (host).
+
+    **Arguments:** `p` `(V, 2)` float64 from `normalized_points`;
+    `triangles` `(T, 3)` int; `area2` `(T,)` float64, the doubled signed areas
+    `(b - a) x (c - a)` computed in float64 from `p`.
+
+    Where `|area2|` is within Shewchuk's error bound for this formula
+    (`(3 + 16 u) u (|left| + |right|)`, `u = 2^-53`) the float sign may be
+    wrong; there `area2` becomes the exact sign (-1.0, 0.0 or 1.0), computed
+    with Python integers. With normalised points `|left| + |right| <= 8`, so
+    only triangles with `|area2| <= 2^-49` are looked at.
+    """
+    cand = np.flatnonzero(np.abs(area2) <= 2.0**-49)
+    if not cand.size:
+        return
+    t = triangles[cand]
+    x, y = p[:, 0][t], p[:, 1][t]
+    left = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0])
+    right = (y[:, 1] - y[:, 0]) * (x[:, 2] - x[:, 0])
+    unsure = np.abs(area2[cand]) <= (3 + 16 * 2.0**-53) * 2.0**-53 * (np.abs(left) + np.abs(right))
+    if unsure.any():
+        xi, yi = _integer_corners(x[unsure], y[unsure])
+        det = (xi[:, 1] - xi[:, 0]) * (yi[:, 2] - yi[:, 0]) - (yi[:, 1] - yi[:, 0]) * (xi[:, 2] - xi[:, 0])
+        area2[cand[unsure]] = (det > 0).astype(np.float64) - (det < 0).astype(np.float64)
