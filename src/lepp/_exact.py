@@ -43,7 +43,7 @@ import numpy as np
 
 from ._labels import edge_order_argmax, half_edge_lengths2, longest_from_lengths2
 
-__all__ = ["MAX_RANGE_BITS", "normalized_points", "filter_frame", "filter_bound", "certified_longest",
+__all__ = ["MAX_RANGE_BITS", "normalization_exponent", "scaled", "normalized_points", "filter_frame", "filter_bound", "certified_longest",
            "longest_edges_exact", "fix_orientations"]
 
 #: Nonzero coordinate magnitudes may span at most `2^MAX_RANGE_BITS`.
@@ -53,20 +53,19 @@ MAX_RANGE_BITS = 120
 _FILTER64 = 2.0**-48
 
 
-def normalized_points(points) -> np.ndarray:
-    """The points scaled by a power of two so the largest `|coordinate|` is in `[0.5, 1)`.
+def normalization_exponent(points) -> int:
+    """The `k` with the largest `|coordinate|` of `points` in `[2^(k-1), 2^k)` (0 for all zeros).
 
     **Arguments:** `points` `(V, 2)` float32 or float64, finite.
 
-    **Returns:** a new `(V, 2)` float64 C-contiguous array (host). The scaling
-    is exact. Raises `ValueError` when the nonzero `|coordinates|` span more
-    than `2^MAX_RANGE_BITS` (module docs), naming the two extremes.
+    Raises `ValueError` when the nonzero `|coordinates|` span more than
+    `2^MAX_RANGE_BITS` (module docs), naming the two extremes: then `2^-k`
+    scaling would not be exact, nor Triangle's predicates reliable.
     """
-    p = np.asarray(points, dtype=np.float64)
-    a = np.abs(p)
+    a = np.abs(np.asarray(points, dtype=np.float64))
     top, low = float(a.max(initial=0.0)), float(a.min(initial=0.0))
     if top == 0.0:
-        return np.array(p, order="C")
+        return 0
     if low == 0.0:
         low = float(a[a > 0].min())
     k = int(np.frexp(top)[1])  # top = f 2^k, f in [0.5, 1)
@@ -76,8 +75,24 @@ def normalized_points(points) -> np.ndarray:
             f"largest {top:.3g}; lepp decides topology exactly only within a ratio of 2^{MAX_RANGE_BITS} "
             f"(about {2.0**MAX_RANGE_BITS:.1e}): round the tiny ones to 0 or translate the points"
         )
-    # a product with a power of two is exact here; ldexp only where 2^-k is not a float
-    return p * 2.0**-k if abs(k) < 1000 else np.ldexp(p, -k)
+    return k
+
+
+def scaled(x, k: int) -> np.ndarray:
+    """`x * 2^k` as float64, exact while the result stays in float64's normal range."""
+    x = np.asarray(x, dtype=np.float64)
+    return x * 2.0**k if abs(k) < 1000 else np.ldexp(x, k)
+
+
+def normalized_points(points) -> np.ndarray:
+    """The points scaled by `2^-normalization_exponent(points)`: largest `|coordinate|` in `[0.5, 1)`.
+
+    **Arguments:** `points` `(V, 2)` float32 or float64, finite.
+
+    **Returns:** a new `(V, 2)` float64 C-contiguous array (host). The scaling
+    is exact. Raises `ValueError` as `normalization_exponent`.
+    """
+    return np.array(scaled(points, -normalization_exponent(points)), order="C")
 
 
 def filter_frame(points) -> tuple[np.ndarray, np.ndarray, float]:
@@ -97,7 +112,7 @@ def filter_frame(points) -> tuple[np.ndarray, np.ndarray, float]:
     p = normalized_points(points)
     frame = np.empty(p.shape, np.float32)
     cols = [p[:, d] for d in range(p.shape[1])]
-    bounds = [(float(c.min(initial=0.0)), float(c.max(initial=0.0))) for c in cols]
+    bounds = [(float(c.min()), float(c.max())) if c.size else (0.0, 0.0) for c in cols]
     half = max((hi - lo) / 2 for lo, hi in bounds)
     scale = 2.0 ** -int(np.frexp(half)[1]) if half > 0 else 1.0
     for d, (c, (lo, hi)) in enumerate(zip(cols, bounds)):

@@ -23,6 +23,7 @@ import re
 
 import numpy as np
 
+from ._exact import normalization_exponent, scaled
 from ._triangle_io import NodeIds, as_integers, read_node
 from ._triangulation import Triangulation, _as_points
 
@@ -132,6 +133,14 @@ class PSLG:
     @property
     def num_segments(self) -> int:
         return int(self.segments.shape[0])
+
+    def scaled(self, k: int) -> "PSLG":
+        """This PSLG with coordinates scaled by `2^k` and region areas by `2^2k` (exact)."""
+        regions = self.regions.copy()
+        regions[:, :2] = scaled(regions[:, :2], k)
+        regions[:, 3] = np.where(regions[:, 3] > 0, scaled(regions[:, 3], 2 * k), regions[:, 3])
+        return dataclasses.replace(self, vertices=scaled(self.vertices, k), holes=scaled(self.holes, k),
+                                   regions=regions)
 
     def as_triangle_input(self) -> dict:
         """The dict `triangle.triangulate` takes (empty arrays left out)."""
@@ -305,6 +314,18 @@ class Domain:
         return out
 
 
+def _positive(x, what: str) -> float:
+    m = float(x)
+    if not (m > 0 and np.isfinite(m)):
+        raise ValueError(f"{what} must be a positive number, got {x}")
+    return m
+
+
+def _triangle_number(x: float) -> str:
+    """`x` as Triangle's switch parser reads numbers: digits and one point, no exponent."""
+    return np.format_float_positional(x, unique=True, trim="-")
+
+
 def _switches(conforming, convex_hull, min_angle, max_area, regional_areas, has_regions, extra) -> str:
     s = "pD" if conforming else "p"
     if convex_hull:
@@ -315,10 +336,7 @@ def _switches(conforming, convex_hull, min_angle, max_area, regional_areas, has_
             raise ValueError(f"min_angle must be in (0, 34] degrees (Triangle may not terminate above), got {a}")
         s += f"q{a:.17g}"
     if max_area is not None:
-        m = float(max_area)
-        if not (m > 0 and np.isfinite(m)):
-            raise ValueError(f"max_area must be a positive number, got {max_area}")
-        s += f"a{m:.17g}"
+        s += f"a{_triangle_number(_positive(max_area, 'max_area'))}"
     if has_regions:
         s += "A"
         if regional_areas:
@@ -371,10 +389,16 @@ def triangulate_pslg(
         p = PSLG.from_arrays(**{k: domain[k] for k in keys if k in domain})
     else:
         p = read_poly(domain)
+    # Triangle runs on coordinates scaled by 2^-k (exact; areas by 2^-2k): its
+    # predicates then neither overflow nor underflow, and its output scales back exactly
+    k = normalization_exponent(np.concatenate([p.vertices, p.holes, p.regions[:, :2]]))
+    if max_area is not None:
+        max_area = _positive(max_area, "max_area") * 2.0 ** (-2 * k)
     sw = _switches(
         conforming, convex_hull, min_angle, max_area, regional_areas, p.regions.shape[0] > 0, switches
     )
-    out = tr.triangulate(p.as_triangle_input(), sw)
+    out = tr.triangulate(p.scaled(-k).as_triangle_input(), sw)
+    out["vertices"] = scaled(out["vertices"], k)
     tris = out.get("triangles")
     if tris is None or len(tris) == 0:
         hint = "" if convex_hull else " (is the outer boundary segmented? try convex_hull=True, lepp --convex-hull)"
