@@ -34,6 +34,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ._exact import scaled
 from ._triangulation import bucket_size
 
 __all__ = ["PolygonQuality", "polygon_quality", "kernel_areas", "METRICS"]
@@ -396,9 +397,13 @@ def _shoelace64(pts, off, verts, which=None) -> np.ndarray:
     counter-clockwise polygons. Every cross product is taken of the
     differences `p_i - p_0`, `p_{i+1} - p_0`, which are exact for vertices
     within a factor of 2 of each other (Sterbenz), so the area keeps its
-    digits far from the origin.
+    digits far from the origin. The products are taken of the points scaled
+    by a power of two to `|coordinate| < 1` and scaled back (exact): at
+    extreme scales an area beyond float64's range is `inf` or 0, never NaN.
     """
     pts = np.asarray(pts).astype(np.float64, copy=False)
+    k = int(np.frexp(np.abs(pts).max(initial=0.0))[1])
+    pts = scaled(pts, -k)
     off = np.asarray(off, dtype=np.int64)
     which = None if which is None else np.asarray(which, dtype=np.int64)
     pos, nxt, _, first, owner = _rings(off, which)
@@ -406,4 +411,4 @@ def _shoelace64(pts, off, verts, which=None) -> np.ndarray:
     p = pts[verts[pos]] - r
     q = pts[verts[nxt]] - r
     Q = off.size - 1 if which is None else which.size
-    return 0.5 * np.bincount(owner, weights=p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1], minlength=Q)
+    return scaled(0.5 * np.bincount(owner, weights=p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1], minlength=Q), 2 * k)

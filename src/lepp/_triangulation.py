@@ -20,7 +20,7 @@ from typing import Literal
 import jax
 import numpy as np
 
-from ._exact import fix_orientations, normalized_points
+from ._exact import fix_orientations, normalization_exponent, normalized_points, scaled
 from ._fans import next_half_edge, prev_half_edge
 from ._threads import Beside, side_by_side
 
@@ -782,9 +782,10 @@ class Triangulation:
         )
 
     def area(self) -> float:
-        """Total area of the valid triangles (host, float64)."""
+        """Total area of the valid triangles (host, float64; summed in normalised units, exactly scaled back)."""
         tris = np.asarray(self.triangles)[np.asarray(self.valid)]
-        return float(_signed_double_areas(np.asarray(self.points), tris).sum() / 2)
+        k = normalization_exponent(self.points)
+        return float(scaled(_signed_double_areas(scaled(self.points, -k), tris).sum() / 2, 2 * k))
 
 
 def _spread_bits16(v: np.ndarray) -> np.ndarray:
