@@ -6,7 +6,14 @@ For each size (uniform points in the unit square, Triangle's Delaunay):
 - `twins (sort)`: `Triangulation.from_arrays(points, triangles)`, twins by
   sorting edge keys (what a user with bare triangle arrays pays);
 - `twins (neigh)`: the same with Triangle's neighbour array;
-- then `lepp.mesh(tri)` per phase (`labels_regions`, `repair`, `boundary`).
+- then `lepp.mesh(tri)` per phase (`labels_regions`, `repair`, `boundary`);
+- `longest`: the topology decision alone, the plain jittable kernel
+  `lepp.longest_edges` on the points as JAX holds them (float32 unless x64
+  is on: what `mesh` used before issue 11) against `lepp.longest_edges_exact`
+  (certified float32 filter, float64 and exact decisions on the host), with
+  the number of triangles the filter left uncertain;
+- `hash`: of the mesh's offsets, vertices, half-edges and polygon_of_triangle,
+  to check that two versions give the same mesh.
 The first `mesh` call at each size includes compilation and is reported
 apart; steady-state numbers are medians over `--repeats` calls. `--src`
 imports lepp from another source folder (an older commit unpacked with `git
@@ -17,6 +24,7 @@ state.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import statistics
 import time
@@ -68,7 +76,33 @@ def main() -> None:
         print(f"{row[0]:>14d} " + " ".join(f"{1e3 * x:>14.1f}" for x in row[1:]))
         c = m.counts()
         print(f"{'':>14s} triangles {c['triangles']}, regions {c['terminal_edge_regions']}, "
-              f"tips {c['barrier_edge_tips']}, polygons {c['polygons']}")
+              f"tips {c['barrier_edge_tips']}, polygons {c['polygons']}, hash {mesh_hash(m)}")
+        print(f"{'':>14s} longest: {longest_row(tri, args.repeats)}")
+
+
+def mesh_hash(m) -> str:
+    """First 12 hex digits of a SHA-1 over the mesh's offsets, vertices, half-edges and polygon_of_triangle."""
+    h = hashlib.sha1()
+    for a in (m.offsets, m.vertices, m.half_edges, m.polygon_of_triangle):
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()[:12]
+
+
+def longest_row(tri, repeats: int) -> str:
+    """Steady-state ms of the plain float kernel and of the exact decision (where this lepp has it)."""
+    import jax.numpy as jnp
+
+    pts, tris = np.asarray(tri.points), np.asarray(tri.triangles)
+    plain = measure(lambda: lepp.longest_edges(jnp.asarray(pts), jnp.asarray(tris)), repeats)
+    out = f"plain kernel ({jnp.asarray(pts).dtype}) {1e3 * plain.median:.1f} ms"
+    if hasattr(lepp, "longest_edges_exact"):
+        from lepp._exact import certified_longest, filter_frame
+
+        exact = measure(lambda: lepp.longest_edges_exact(pts, tris), repeats)
+        _, frame, delta = filter_frame(pts)
+        unsure = int(np.asarray(certified_longest(jnp.asarray(frame), jnp.asarray(tris), np.float32(delta))[1]).sum())
+        out += f", exact decision {1e3 * exact.median:.1f} ms ({unsure} triangles past the float32 filter)"
+    return out
 
 
 if __name__ == "__main__":
