@@ -1,10 +1,11 @@
-"""Topology decisions from the input's float64 coordinates, exactly (host, NumPy).
+"""Topology decisions from the input's float64 coordinates, exactly.
 
 The mesh's topology rests on one geometric decision per triangle: which of
 its three edges is the longest under the strict edge order
 `(squared length, smaller vertex id, larger vertex id)`. lepp takes it from
-the user's coordinates widened to float64 (float32 widens exactly), never
-from a float32 copy, whatever JAX's x64 mode, and it takes it *exactly*:
+the exact values of the user's coordinates (float32 input widens to float64
+exactly), whatever JAX's x64 mode; float32 arithmetic only serves as a
+certified filter that says where it is sure:
 
 1. **Normalise by a power of two.** `normalized_points` scales the points by
    `2^-k` so the largest `|coordinate|` lies in `[0.5, 1)`. That is exact and
@@ -31,11 +32,12 @@ from a float32 copy, whatever JAX's x64 mode, and it takes it *exactly*:
    otherwise with Python integers. True ties are broken by the vertex ids.
 
 `longest_edges_exact` is the host entry point; `certified_longest` is the
-jittable kernel.
+jittable kernel. `fix_orientations` does the same for the orientation test
+of `Triangulation.from_arrays` (float64 with Shewchuk's error bound, exact
+where that is not enough).
 """
 
 from __future__ import annotations
-
 
 import jax
 import jax.numpy as jnp
@@ -43,8 +45,17 @@ import numpy as np
 
 from ._labels import edge_order_argmax, half_edge_lengths2, longest_from_lengths2
 
-__all__ = ["MAX_RANGE_BITS", "normalization_exponent", "scaled", "normalized_points", "filter_frame", "filter_bound", "certified_longest",
-           "longest_edges_exact", "fix_orientations"]
+__all__ = [
+    "MAX_RANGE_BITS",
+    "normalization_exponent",
+    "scaled",
+    "normalized_points",
+    "filter_frame",
+    "filter_bound",
+    "certified_longest",
+    "longest_edges_exact",
+    "fix_orientations",
+]
 
 #: Nonzero coordinate magnitudes may span at most `2^MAX_RANGE_BITS`.
 MAX_RANGE_BITS = 120
