@@ -15,8 +15,10 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/python examples/demo.py
 
+# twice: JAX's x64 on (float64 kernels) and off (JAX's default, the users' mode; conftest.py)
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q --x64=on
+	$(BIN)/python -m pytest -q --x64=off
 
 # also the long runs marked `slow`
 test-all: $(STAMP)

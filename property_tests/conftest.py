@@ -1,9 +1,5 @@
 import os
 import sys
 
-import jax
-
-# Tests compare against float64 NumPy references; the library itself never
-# turns x64 on (it follows the input dtype).
-jax.config.update("jax_enable_x64", True)
+# JAX's x64 mode is set by the root conftest.py (`--x64=on|off`, default on).
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))

@@ -20,6 +20,7 @@ import lepp
 import reference as ref
 import strategies as sts
 import triangulations as tg
+from precision import approx, assert_close, tolerances
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -43,8 +44,10 @@ def check_region_properties(tri: lepp.Triangulation) -> None:
     assert region.min() >= 0 and region.max() < R
     np.testing.assert_array_equal(np.bincount(region, minlength=R), res.num_triangles)
     assert res.num_triangles.min() >= 1 and res.num_triangles.sum() == T
-    assert (res.area > 0).all()
-    assert res.area.sum() == pytest.approx(tri.area(), rel=1e-12)
+    extent2 = float(np.ptp(np.asarray(tri.points, dtype=np.float64), axis=0).max()) ** 2
+    # positive (in float32, slivers far below the points' extent may round to 0)
+    assert (res.area > -tolerances(res.area, 0.0, 0.0, scale=extent2)[1]).all()
+    assert res.area.sum() == approx(res.area, tri.area(), rel=1e-12, scale=extent2)
 
     # Lemma 2.4: (region, vertex) pairs of the corners are all (region, endpoint of a frontier edge)
     corners = np.unique(reg_h.astype(np.int64) * V + origin)
@@ -72,8 +75,8 @@ def check_region_properties(tri: lepp.Triangulation) -> None:
     np.testing.assert_array_equal(region, by_root)
     np.testing.assert_array_equal(res.root, roots)
     area, perim, ntri, nver = ref.region_stats(tri.points, tris, by_root, lab)
-    np.testing.assert_allclose(res.area, area, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(res.perimeter, perim, rtol=1e-12, atol=1e-15)
+    assert_close(res.area, area, rtol=1e-12, atol=1e-15, scale=extent2)
+    assert_close(res.perimeter, perim, rtol=1e-12, atol=1e-15, scale=extent2**0.5)
     np.testing.assert_array_equal(res.num_vertices, nver)
 
 

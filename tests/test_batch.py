@@ -14,6 +14,7 @@ import pytest
 import lepp
 import reference as ref
 import triangulations as gen
+from precision import assert_close
 
 BATCH = 8  # stack batch size of every test (fillers pad the rest)
 FIELDS_EXACT = ("longest", "labels", "region", "root", "num_triangles", "num_vertices")
@@ -138,8 +139,8 @@ def test_one_item_matches_python_reference(items):
     np.testing.assert_array_equal(ref.canonical(got.region),
                                   ref.canonical(ref.regions(t.points, t.triangles)))
     area, perim, ntri, nver = ref.region_stats(t.points, t.triangles, got.region, got.labels)
-    np.testing.assert_allclose(got.area, area, rtol=1e-12)
-    np.testing.assert_allclose(got.perimeter, perim, rtol=1e-12)
+    assert_close(got.area, area, rtol=1e-12)
+    assert_close(got.perimeter, perim, rtol=1e-12)
     np.testing.assert_array_equal(got.num_triangles, ntri)
     np.testing.assert_array_equal(got.num_vertices, nver)
 

@@ -15,6 +15,7 @@ import triangle as tr
 import lepp
 import reference as ref
 import triangulations as tg
+from precision import assert_close
 
 DATA = os.path.join(os.path.dirname(tr.__file__), "data")
 
@@ -59,7 +60,7 @@ def test_round_trip_through_meshio(la, tmp_path, ext):
     # cell data against independent values
     T = d.triangulation.num_triangles
     pot = m.polygon_of_triangle[:T]
-    np.testing.assert_allclose(data["area"], [ref.shoelace(m.points[p]) for p in m], rtol=1e-9)
+    assert_close(data["area"], [ref.shoelace(m.points[p]) for p in m], rtol=1e-9)
     np.testing.assert_array_equal(data["num_edges"], m.sizes)
     np.testing.assert_array_equal(data["tips_repaired"], m.tips_per_polygon)
     region = np.zeros(m.num_polygons, int)
@@ -70,7 +71,7 @@ def test_round_trip_through_meshio(la, tmp_path, ext):
     np.testing.assert_array_equal(data["attribute"], attr)
     q = lepp.polygon_quality(m)
     for k in lepp.METRICS:
-        np.testing.assert_allclose(data[k], getattr(q, k))
+        assert_close(getattr(q, k), data[k])  # (float32 with x64 off)
     # and lepp's reader gives the same, in order
     back = lepp.read_polygons(path)
     assert np.array_equal(back.offsets, m.offsets) and np.array_equal(back.vertices, m.vertices)

@@ -14,6 +14,7 @@ import pytest
 
 import lepp
 import triangulations as gen
+from precision import assert_close
 
 
 def shoelace_integrals(poly):
@@ -96,19 +97,19 @@ def test_grid_oracle_every_square_is_a_region():
                               lepp.is_frontier(jnp.asarray(res.labels)), num_groups=G)
     R = (n - 1) ** 2
     assert res.num_regions == R
-    np.testing.assert_allclose(geo.area[:R], h * h, rtol=1e-12)
-    np.testing.assert_allclose(geo.perimeter[:R], 4 * h, rtol=1e-12)
-    np.testing.assert_allclose(geo.central_moments[:R], np.tile([h**4 / 12, h**4 / 12, 0.0], (R, 1)),
-                               atol=1e-14)
+    assert_close(geo.area[:R], h * h, rtol=1e-12)
+    assert_close(geo.perimeter[:R], 4 * h, rtol=1e-12)
+    assert_close(geo.central_moments[:R], np.tile([h**4 / 12, h**4 / 12, 0.0], (R, 1)), atol=1e-14,
+                 scale=h**4)
     # region r is square s = i (n-1) + j with triangles 2s, 2s+1 (lower-left corner (i, j) h)
     first_tri = np.asarray(res.root)
     sq = first_tri // 2
     corner = np.stack([sq // (n - 1), sq % (n - 1)], axis=1) * h
     c = corner + h / 2
-    np.testing.assert_allclose(geo.centroid[:R], c, rtol=1e-12)
+    assert_close(geo.centroid[:R], c, rtol=1e-12)
     origin = np.stack([h**4 / 12 + h**2 * c[:, 1] ** 2, h**4 / 12 + h**2 * c[:, 0] ** 2,
                        h**2 * c[:, 0] * c[:, 1]], axis=1)
-    np.testing.assert_allclose(geo.moments[:R], origin, rtol=1e-12)
+    assert_close(geo.moments[:R], origin, rtol=1e-12)
     # empty capacity slots stay zero
     assert not np.any(np.asarray(geo.area[R:])) and not np.any(np.asarray(geo.centroid[R:]))
 
@@ -128,11 +129,11 @@ def test_values_match_shoelace_reference(delaunay_case, grouping):
     geo = lepp.group_geometry(tri.points, tri.triangles, jnp.asarray(group), jnp.asarray(boundary),
                               num_groups=G)
     area, cen, per, mom, cmom = shoelace_reference(tri.points, tri.triangles, group, boundary, G)
-    np.testing.assert_allclose(geo.area, area, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(geo.centroid, cen, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(geo.perimeter, per, rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(geo.moments, mom, rtol=1e-11, atol=1e-13)
-    np.testing.assert_allclose(geo.central_moments, cmom, rtol=1e-9, atol=1e-13)
+    assert_close(geo.area, area, rtol=1e-12, atol=1e-15)
+    assert_close(geo.centroid, cen, rtol=1e-12, atol=1e-14)
+    assert_close(geo.perimeter, per, rtol=1e-12, atol=1e-15)
+    assert_close(geo.moments, mom, rtol=1e-11, atol=1e-13)
+    assert_close(geo.central_moments, cmom, rtol=1e-9, atol=1e-13)
     # the individual functions agree with the bundle
     np.testing.assert_array_equal(lepp.group_areas(tri.points, tri.triangles, group, G), geo.area)
     np.testing.assert_array_equal(
@@ -152,11 +153,11 @@ def test_polygons_of_a_mesh_match_polygon_shoelace():
                               jnp.asarray(m.frontier), num_groups=G)
     area, cen, per, mom, cmom = polygon_reference(
         [m.points[m.vertices[m.offsets[i]: m.offsets[i + 1]]] for i in range(P)])
-    np.testing.assert_allclose(geo.area[:P], area, rtol=1e-12)
-    np.testing.assert_allclose(geo.centroid[:P], cen, rtol=1e-11, atol=1e-13)
-    np.testing.assert_allclose(geo.perimeter[:P], per, rtol=1e-12)
-    np.testing.assert_allclose(geo.moments[:P], mom, rtol=1e-11, atol=1e-13)
-    np.testing.assert_allclose(geo.central_moments[:P], cmom, rtol=1e-9, atol=1e-13)
+    assert_close(geo.area[:P], area, rtol=1e-12)
+    assert_close(geo.centroid[:P], cen, rtol=1e-11, atol=1e-13)
+    assert_close(geo.perimeter[:P], per, rtol=1e-12)
+    assert_close(geo.moments[:P], mom, rtol=1e-11, atol=1e-13)
+    assert_close(geo.central_moments[:P], cmom, rtol=1e-9, atol=1e-13)
     # polygons are simple: their borders between groups are exactly the frontier
     # (no barrier edge is left after repair)
     np.testing.assert_array_equal(
@@ -191,6 +192,7 @@ def _objective(tri, group, boundary, G, w):
     return f
 
 
+@pytest.mark.x64_only  # finite differences with step 1e-6
 def test_grad_matches_finite_differences(delaunay_case):
     tri, res = delaunay_case
     G = 16
@@ -206,6 +208,7 @@ def test_grad_matches_finite_differences(delaunay_case):
     assert not np.any(g[24:])
 
 
+@pytest.mark.x64_only  # finite differences with step 1e-6
 def test_jacfwd_matches_finite_differences(delaunay_case):
     tri, res = delaunay_case
     G = 16
@@ -259,8 +262,8 @@ def test_vmap_over_a_padded_stack(delaunay_case):
     for i in range(2):
         one = lepp.group_geometry(pts[i], tri.triangles, res.region, boundary[i], num_groups=G)
         for a, b in zip(jax.tree.leaves(geo), jax.tree.leaves(one)):
-            np.testing.assert_allclose(a[i], b, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(geo.area[1], 2.25 * geo.area[0], rtol=1e-12)
+            assert_close(a[i], b, rtol=1e-12, atol=1e-14, ulps=4)
+    assert_close(geo.area[1], 2.25 * geo.area[0], rtol=1e-12)
 
 
 def test_example_pipeline_runs(tmp_path):

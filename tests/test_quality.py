@@ -18,6 +18,7 @@ from scipy.spatial import ConvexHull, QhullError
 import lepp
 import reference as ref
 import triangulations as tg
+from precision import assert_close, isclose
 
 PENTAGRAM_R = np.cos(2 * np.pi / 5) / np.cos(np.pi / 5)  # inner radius: edge lines pass through inner vertices
 
@@ -81,7 +82,7 @@ def test_hand_computed_shapes():
             if isinstance(want, bool):
                 assert bool(got) == want, (n, metric)
             else:
-                assert np.isclose(got, want, rtol=1e-9, atol=1e-12), (n, metric, got, want)
+                assert isclose(got, want, rtol=1e-9, atol=1e-12), (n, metric, got, want)
 
 
 @pytest.mark.parametrize("name", ["L", "star", "comb", "Z"])
@@ -94,11 +95,11 @@ def test_rotation_translation_scaling(name):
     for k in lepp.METRICS:
         a, b = getattr(q0, k)[0], getattr(q1, k)[0]
         scale = {"area": 9.0, "perimeter": 3.0}.get(k, 1.0)
-        assert np.isclose(b, a * scale, rtol=1e-8, atol=1e-9), (k, a, b)
+        assert isclose(b, a * scale, rtol=1e-8, atol=1e-9), (k, a, b)
     # a vertex list starting elsewhere: the same polygon
     q2 = lepp.polygon_quality(*csr([np.roll(p, 3, axis=0)]))
     for k in lepp.METRICS:
-        assert np.isclose(getattr(q2, k)[0], getattr(q0, k)[0], rtol=1e-10, atol=1e-12)
+        assert isclose(getattr(q2, k)[0], getattr(q0, k)[0], rtol=1e-10, atol=1e-12)
 
 
 def reference_metrics(points, ids):
@@ -173,11 +174,15 @@ def test_metrics_on_meshes_against_references(meshes):
     for m in meshes:
         q = lepp.polygon_quality(m)
         assert len(q) == m.num_polygons
-        np.testing.assert_allclose(q.area, m.areas(), rtol=1e-9, atol=1e-15)
+        assert_close(q.area, m.areas(), rtol=1e-9, atol=1e-15)
         for i, ids in enumerate(m):
             want = reference_metrics(m.points, ids)
+            xy = m.points[ids]
+            # float32 results: angles and edge ratios lose digits as diameter / shortest edge grows
+            cond = np.ptp(xy, axis=0).max() / np.hypot(*(np.roll(xy, -1, axis=0) - xy).T).min()
             for k, v in want.items():
-                assert np.isclose(getattr(q, k)[i], v, rtol=1e-8, atol=1e-9), (i, k, getattr(q, k)[i], v)
+                got = getattr(q, k)[i]
+                assert isclose(got, v, rtol=1e-8, atol=1e-9, ulps=4 * max(cond, 1.0)), (i, k, got, v)
             assert bool(q.convex[i]) == (want["num_reflex"] == 0)
         assert (q.num_reflex > 0).any() and q.convex.any()
 

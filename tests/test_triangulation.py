@@ -6,6 +6,7 @@ from scipy.spatial import ConvexHull, Delaunay
 
 import lepp
 import triangulations as tg
+from precision import approx
 
 
 def check_valid(tri: lepp.Triangulation, points=None):
@@ -519,7 +520,7 @@ def test_triangulation_is_a_pytree():
     doubled = jax.tree_util.tree_map(lambda x: x, tri)
     assert isinstance(doubled, lepp.Triangulation)
     area = jax.jit(lambda t: lepp.triangle_areas(t.points, t.triangles).sum())(tri)
-    assert float(area) == pytest.approx(tri.area(), rel=1e-12)
+    assert float(area) == approx(area, tri.area(), rel=1e-12)
 
 
 def test_overlap_crossing_boundaries():
