@@ -40,13 +40,16 @@ def run_kernels(p: lepp.Triangulation):
     """All kernels on a (padded) triangulation, as NumPy arrays."""
     pts, tris = jnp.asarray(p.points), jnp.asarray(p.triangles)
     twins = jnp.asarray(p.twins)
-    longest = lepp.longest_edges(pts, tris)
+    # the pipeline's decision (exact, host); the jittable kernel decides in the points' dtype
+    longest = jnp.asarray(lepp.longest_edges_exact(p.points, p.triangles))
+    plain = lepp.longest_edges(pts, tris)
     labels = lepp.edge_labels(longest, twins)
     reg = lepp.find_regions(longest, twins, jnp.asarray(p.valid))
     counts, verr = lepp.region_vertex_counts(pts, tris, twins, labels, reg.region)
     start, ferr = lepp.fan_starts(twins, lepp.is_frontier(labels))
     out = dict(
         longest=longest,
+        plain_longest=plain,
         labels=labels,
         parent=reg.parent,  # the same links as lepp.region_parents (compared with the reference below)
         region=reg.region,
@@ -74,6 +77,9 @@ def test_labels_and_regions_match_reference(kind, n):
 
     assert k["longest"].dtype == np.int32 and k["longest"].shape == (Tp,)
     np.testing.assert_array_equal(k["longest"][:T], ref.longest(pts, tris))
+    # generic points have no near-ties: the plain kernel agrees in either dtype
+    assert k["plain_longest"].dtype == np.int32
+    np.testing.assert_array_equal(k["plain_longest"][:T], ref.longest(pts, tris))
 
     assert k["labels"].dtype == np.int8 and k["labels"].shape == (3 * Tp,)
     lab = ref.labels(pts, tris)
@@ -229,9 +235,9 @@ def test_hex_lattice_independent_of_triangle_order_and_rotation(exact_ties):
         assert directed_labels(new, k["labels"][: 3 * T]) == labels0
         assert int(k["num_regions"]) == int(kb["num_regions"])
         # per-triangle region area, mapped back
-        a = np.empty(T)
+        a = np.empty(T, k["area"].dtype)
         a[perm] = k["area"][k["region"][:T]]
-        np.testing.assert_allclose(a, area0, rtol=1e-12)
+        assert_close(a, area0, rtol=1e-12, ulps=64)  # float32: sums of ~50 triangles in another order
 
 
 # --- gradients -------------------------------------------------------------
