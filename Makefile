@@ -22,7 +22,8 @@ test: $(STAMP)
 
 # also the long runs marked `slow`
 test-all: $(STAMP)
-	$(BIN)/python -m pytest -q -m ""
+	$(BIN)/python -m pytest -q -m "" --x64=on
+	$(BIN)/python -m pytest -q -m "" --x64=off
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_kernels.py
