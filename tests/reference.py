@@ -3,9 +3,18 @@
 Deliberately written differently from the kernels: edges are keyed with
 Python tuples, neighbours are found with a dict, Lepp chains are walked one
 triangle at a time.
+
+Every function that depends on the longest edges takes `exact=False`: by
+default squared lengths are computed in the points' own dtype (NumPy
+scalars, rounded); with `exact=True` they are `fractions.Fraction`s of the
+coordinates widened to float64 (`Fraction(float(x))` is exact, float32
+widens exactly), so ties are true ties and only the vertex ids break them.
+`exact_longest`, `exact_labels` and `exact_regions` are shorthands.
 """
 
 from __future__ import annotations
+
+from fractions import Fraction
 
 import numpy as np
 
@@ -22,21 +31,32 @@ def edge_map(triangles):
     return m
 
 
-def longest(points, triangles):
+def longest(points, triangles, exact=False):
+    """Local index of every triangle's longest edge: key (squared length, smaller id, larger id).
+
+    `exact`: squared lengths as Fractions of the float64-widened coordinates (module docs).
+    """
     pts = np.asarray(points)
+    if exact:
+        pts = [(Fraction(float(x)), Fraction(float(y))) for x, y in pts.tolist()]
     out = []
     for tri in np.asarray(triangles).tolist():
         keys = []
         for j in range(3):
             a, b = tri[j], tri[(j + 1) % 3]
-            d = pts[b] - pts[a]
-            keys.append((d[0] * d[0] + d[1] * d[1], min(a, b), max(a, b), j))
+            dx, dy = pts[b][0] - pts[a][0], pts[b][1] - pts[a][1]
+            keys.append((dx * dx + dy * dy, min(a, b), max(a, b), j))
         out.append(max(keys)[3])
     return np.array(out)
 
 
-def labels(points, triangles):
-    lo = longest(points, triangles)
+def exact_longest(points, triangles):
+    """`longest` with exact squared lengths of the float64-widened coordinates."""
+    return longest(points, triangles, exact=True)
+
+
+def labels(points, triangles, exact=False):
+    lo = longest(points, triangles, exact)
     em = edge_map(triangles)
     lab = np.zeros(3 * len(lo), dtype=np.int8)
     for sides in em.values():
@@ -51,10 +71,15 @@ def labels(points, triangles):
     return lab
 
 
-def regions(points, triangles):
+def exact_labels(points, triangles):
+    """`labels` from `exact_longest`."""
+    return labels(points, triangles, exact=True)
+
+
+def regions(points, triangles, exact=False):
     """Region of each triangle as the terminal edge its Lepp ends at (walked step by step)."""
     tris = np.asarray(triangles).tolist()
-    lo = longest(points, triangles)
+    lo = longest(points, triangles, exact)
     em = edge_map(triangles)
     term_of = []
     for t in range(len(tris)):
@@ -79,6 +104,11 @@ def regions(points, triangles):
     order = sorted(first.values())
     rank = {term_of[t]: i for i, t in enumerate(order)}
     return np.array([rank[k] for k in term_of])
+
+
+def exact_regions(points, triangles):
+    """`regions` from `exact_longest` (canonical numbering: first appearance)."""
+    return regions(points, triangles, exact=True)
 
 
 def region_stats(points, triangles, region, lab):
