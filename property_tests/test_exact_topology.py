@@ -236,8 +236,12 @@ def test_scaled_points_match_exact_reference(pts):
 # --- 2. exact transformations --------------------------------------------------
 
 
+# the ends often: at 2^-60 float32 squared lengths are subnormal
+exponents = st.one_of(st.integers(-60, 60), st.sampled_from([-60, -59, 59, 60]))
+
+
 @settings(SETTINGS, max_examples=30)
-@given(unit_point_sets(max_points=120), st.integers(-60, 60))
+@given(unit_point_sets(max_points=120), exponents)
 def test_power_of_two_scaling_changes_nothing(unit, k):
     pts = distinct_not_collinear(unit)
     scaled = pts * 2.0**k
