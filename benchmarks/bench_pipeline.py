@@ -99,7 +99,7 @@ def longest_row(tri, repeats: int) -> str:
         from lepp._exact import certified_longest, filter_frame
 
         exact = measure(lambda: lepp.longest_edges_exact(pts, tris), repeats)
-        _, frame, delta = filter_frame(pts)
+        frame, delta = filter_frame(pts)
         unsure = int(np.asarray(certified_longest(jnp.asarray(frame), jnp.asarray(tris), np.float32(delta))[1]).sum())
         out += f", exact decision {1e3 * exact.median:.1f} ms ({unsure} triangles past the float32 filter)"
     return out

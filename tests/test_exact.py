@@ -90,7 +90,7 @@ def test_the_float32_filter_flags_every_triangle_it_could_get_wrong():
     for pts in (CASES["offset 4e6, 1 m"](rng), CASES["hex lattice"](rng), _near_tie_triangles(rng)[0]):
         tris = (lepp.Triangulation.from_points(pts).triangles if pts.shape[0] != 900
                 else np.arange(900).reshape(-1, 3))
-        _, frame, delta = filter_frame(pts)
+        frame, delta = filter_frame(pts)
         longest, uncertain = certified_longest(jnp.asarray(frame), jnp.asarray(tris), np.float32(delta))
         certain = ~np.asarray(uncertain)
         ref = exact_longest(pts, tris)

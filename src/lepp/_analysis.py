@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 
-import jax.numpy as jnp
 import numpy as np
 
 from ._errors import raise_on_error
-from ._exact import longest_edges_exact
+from ._exact import decide_longest
 from ._labels import edge_labels
 from ._reductions import (
     region_areas,
@@ -64,7 +63,7 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     number of regions); the stages it calls are.
     """
     pts, tris, twins, cut, valid_j = tri.device_arrays()
-    longest = jnp.asarray(longest_edges_exact(tri.points, tri.triangles))  # float64, exactly (lepp._exact)
+    longest = decide_longest(tri.points, tri.triangles, tris)[1]  # exactly, from float64 (lepp._exact)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid_j)
     # every stage is dispatched before the host first waits on an error code

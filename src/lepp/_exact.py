@@ -54,6 +54,7 @@ __all__ = [
     "filter_bound",
     "certified_longest",
     "longest_edges_exact",
+    "decide_longest",
     "fix_orientations",
 ]
 
@@ -106,45 +107,54 @@ def normalized_points(points) -> np.ndarray:
     return np.array(scaled(points, -normalization_exponent(points)), order="C")
 
 
-def filter_frame(points) -> tuple[np.ndarray, np.ndarray, float]:
+def filter_frame(points, k: int | None = None) -> tuple[np.ndarray, float]:
     """The float32 coordinates the filter kernel reads, and their error bound (host).
 
-    **Arguments:** `points` `(V, 2)` float32 or float64.
+    **Arguments:** `points` `(V, 2)` float32 or float64; `k` its
+    `normalization_exponent` if already known.
 
-    **Returns:** `(normalized, frame, delta)`: `normalized_points(points)`
-    `(V, 2)` float64; `frame` `(V, 2)` float32, those points centred on their
-    bounding box and scaled by a power of two to about `[-1, 1]`; `delta`, a
-    bound on `|frame - exact|` for every coordinate, where `exact` is the
-    same centring and scaling in exact arithmetic (a power-of-two multiple of
-    the input translated: every comparison of squared lengths is the same).
-    Works column by column (reductions and broadcasts over a length-2 axis
-    are slow in NumPy).
+    **Returns:** `(frame, delta)`: `frame` `(V, 2)` float32, the points scaled
+    by a power of two to `[-1, 1]`, first centred on their bounding box when
+    it lies away from the origin (the centring runs in float64); `delta`, a
+    bound on `|frame - exact|` for every coordinate, where `exact` is the same
+    centring and scaling in exact arithmetic (a power-of-two multiple of the
+    input, translated: every comparison of squared lengths is the same).
+    Works column by column (NumPy reduces and broadcasts slowly over a
+    length-2 axis).
     """
-    p = normalized_points(points)
-    frame = np.empty(p.shape, np.float32)
-    cols = [p[:, d] for d in range(p.shape[1])]
-    bounds = [(float(c.min()), float(c.max())) if c.size else (0.0, 0.0) for c in cols]
-    half = max((hi - lo) / 2 for lo, hi in bounds)
-    scale = 2.0 ** -int(np.frexp(half)[1]) if half > 0 else 1.0
-    for d, (c, (lo, hi)) in enumerate(zip(cols, bounds)):
-        frame[:, d] = (c - (lo + hi) / 2) * scale
+    p = np.asarray(points)
+    k = normalization_exponent(p) if k is None else k
+    bounds = [(float(p[:, d].min()), float(p[:, d].max())) if p.size else (0.0, 0.0) for d in range(2)]
+    mids = [(lo + hi) / 2 for lo, hi in bounds]
+    halves = [(hi - lo) / 2 for lo, hi in bounds]
+    if all(abs(m) <= h for m, h in zip(mids, halves)):  # the origin is inside: centring gains at most 2x
+        frame = (scaled(p, -k) if k else p).astype(np.float32)
+        top = 1.0
+    else:
+        half = max(halves)
+        s = 2.0 ** -int(np.frexp(half)[1]) if half > 0 else 1.0
+        frame = np.empty(p.shape, np.float32)
+        for d in range(2):
+            frame[:, d] = (p[:, d].astype(np.float64) - mids[d]) * s
+        top = half * s * (1 + 2.0**-40)
     # float64 centring (u64 |q|) and float32 rounding (u32 |q|), or 2^-150 absolute if subnormal
-    delta = 1.01 * 2.0**-24 * (half * scale * (1 + 2.0**-40)) + 2.0**-140
-    return p, frame, delta
+    return frame, 1.01 * 2.0**-24 * top + 2.0**-140
 
 
 def filter_bound(lengths2: jax.Array, delta) -> jax.Array:
     """Bound on `|lengths2 - exact squared length|` for lengths computed from the filter frame.
 
-    **Arguments:** `lengths2` `(..., 3)` float32 from `half_edge_lengths2` of
-    the frame; `delta` the frame's coordinate error (`filter_frame`).
+    **Arguments:** `lengths2` float32 squared lengths from `half_edge_lengths2`
+    of the frame (any shape); `delta` the frame's coordinate error
+    (`filter_frame`).
 
-    **Returns:** `(..., 3)` float32. With `E = 2 delta` the error of each
-    coordinate difference before rounding, the squares of the differences
-    move by at most `E (2 |d| + E)` each, `|dx| + |dy| <= sqrt(2 l)`, and the
-    float32 difference, square and sum add `4 u l` (`u = 2^-24`). The bound
-    doubles the rounding term and rounds the constants up, which also covers
-    the rounding of the bound and of the comparison themselves. Jittable.
+    **Returns:** float32, the shape of `lengths2`. With `E = 2 delta` the error
+    of each coordinate difference before rounding, the squares of the
+    differences move by at most `E (2 |d| + E)` each, `|dx| + |dy| <=
+    sqrt(2 l)`, and the float32 difference, square and sum add `4 u l` (`u =
+    2^-24`). The bound doubles the rounding term and rounds the constants up,
+    which also covers the rounding of the bound and of the comparison
+    themselves. Jittable.
     """
     u = 2.0**-24
     e = 2 * delta
@@ -159,8 +169,9 @@ def certified_longest(frame: jax.Array, triangles: jax.Array, delta) -> tuple[ja
 
     **Returns:** `(longest, uncertain)`: `(T,)` int32, the local index of the
     greatest edge under the edge order of the float32 lengths, and `(T,)`
-    bool, True where another edge's upper bound reaches the longest one's
-    lower bound (`filter_bound`): only there can the exact order differ.
+    bool, True where the longest and the second longest length are within
+    twice the longest one's `filter_bound` (the bound grows with the length,
+    so this covers both errors): only there can the exact order differ.
     Triangles with three equal vertex ids (padding) are never uncertain.
     Jittable; outside jit it runs two jitted stages (the squared lengths,
     then the decision), like `lepp.longest_edges`.
@@ -170,12 +181,12 @@ def certified_longest(frame: jax.Array, triangles: jax.Array, delta) -> tuple[ja
 
 @jax.jit
 def _decide(l2, triangles, delta):
-    longest = longest_from_lengths2(l2, triangles)
-    err = filter_bound(l2, delta)
-    lower = jnp.take_along_axis(l2 - err, longest[:, None], axis=1)
-    close = ((l2 + err) >= lower).sum(axis=1) >= 2  # the winner itself always counts once
+    a, b, c = l2[:, 0], l2[:, 1], l2[:, 2]
+    top = jnp.maximum(jnp.maximum(a, b), c)
+    second = jnp.maximum(jnp.minimum(a, b), jnp.minimum(jnp.maximum(a, b), c))  # the median, exactly
+    close = top - second <= 2 * filter_bound(top, delta)
     padding = (triangles[:, 0] == triangles[:, 1]) & (triangles[:, 1] == triangles[:, 2])
-    return longest, close & ~padding
+    return longest_from_lengths2(l2, triangles), close & ~padding
 
 
 def longest_edges_exact(points, triangles) -> np.ndarray:
@@ -191,16 +202,34 @@ def longest_edges_exact(points, triangles) -> np.ndarray:
     exact translations, and under permutations of the triangles and of the
     vertices inside a triangle. Padding triangles `(v, v, v)` get 0. Not
     jittable (it finishes uncertain triangles on the host); for a jittable
-    decision in the points' own dtype use `lepp.longest_edges`.
+    decision in the points' own dtype use `lepp.longest_edges`. Raises
+    `ValueError` as `normalization_exponent`.
     """
-    p, frame, delta = filter_frame(points)
     tris = np.ascontiguousarray(triangles, dtype=np.int32)
-    longest, uncertain = certified_longest(jnp.asarray(frame), jnp.asarray(tris), np.float32(delta))
-    longest = np.array(longest)
+    return decide_longest(points, tris, jnp.asarray(tris))[0]
+
+
+def decide_longest(points, triangles: np.ndarray, device_triangles: jax.Array) -> tuple[np.ndarray, jax.Array]:
+    """`longest_edges_exact` for drivers that hold the triangles on both sides.
+
+    **Arguments:** `points` `(V, 2)` float; `triangles` `(T, 3)` int32 on the
+    host and `device_triangles`, the same on the device.
+
+    **Returns:** `(longest, device_longest)`: `(T,)` int32 on the host and on
+    the device (uploaded again only when some triangle was finished on the
+    host).
+    """
+    k = normalization_exponent(points)
+    frame, delta = filter_frame(points, k)
+    longest_j, uncertain = certified_longest(jnp.asarray(frame), device_triangles, np.float32(delta))
+    longest = np.array(longest_j)
     idx = np.flatnonzero(np.asarray(uncertain))
-    if idx.size:
-        longest[idx] = _exact_longest(p, tris[idx])
-    return longest
+    if not idx.size:
+        return longest, longest_j
+    t = triangles[idx]
+    p = np.asarray(points, dtype=np.float64)
+    longest[idx] = _exact_longest(scaled(p[:, 0][t], -k), scaled(p[:, 1][t], -k), t)
+    return longest, jnp.asarray(longest)
 
 
 def _two_sum_error(a, b, s):
@@ -217,9 +246,12 @@ def _square_error(a, sq):
     return ((hi * hi - sq) + 2 * hi * lo) + lo * lo
 
 
-def _exact_longest(p: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    """`longest_edges_exact` for a few triangles of normalised points `p` (module docs, step 3)."""
-    x, y = p[:, 0][tris], p[:, 1][tris]  # (n, 3): corner j of each triangle
+def _exact_longest(x: np.ndarray, y: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """`longest_edges_exact` of a few triangles (module docs, step 3).
+
+    `x`, `y` `(n, 3)` float64: the corners of `tris` `(n, 3)`, normalised
+    (`normalized_points`), so that float64 neither overflows nor underflows.
+    """
     xn, yn = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
     dx, dy = xn - x, yn - y
     sx, sy = dx * dx, dy * dy

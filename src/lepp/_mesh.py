@@ -10,13 +10,12 @@ import time
 from typing import Iterator
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 
 from ._boundary import tree_walk
 from ._errors import MeshError, raise_on_error
 from ._fans import per_half_edge
-from ._exact import longest_edges_exact, normalized_points
+from ._exact import decide_longest, normalized_points
 from ._labels import edge_labels, is_frontier
 from ._regions import find_regions
 from ._threads import Beside
@@ -162,8 +161,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     t0 = time.perf_counter()
     pts, tris, twins, cut, valid = tri.device_arrays()
     twins_np, valid_np = np.asarray(tri.twins), np.asarray(tri.valid)
-    longest_np = longest_edges_exact(tri.points, tri.triangles)  # from float64, exactly (lepp._exact)
-    longest = jnp.asarray(longest_np)
+    longest_np, longest = decide_longest(tri.points, tri.triangles, tris)  # exactly, from float64 (lepp._exact)
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
