@@ -47,6 +47,7 @@ from ._labels import edge_order_argmax, half_edge_lengths2, longest_from_lengths
 
 __all__ = [
     "MAX_RANGE_BITS",
+    "column_bounds",
     "normalization_exponent",
     "scaled",
     "normalized_points",
@@ -65,20 +66,41 @@ MAX_RANGE_BITS = 120
 _FILTER64 = 2.0**-48
 
 
-def normalization_exponent(points) -> int:
+def column_bounds(points) -> tuple[np.ndarray, np.ndarray]:
+    """`(lo, hi)`, each `(2,)` float64: the smallest and largest x and y of `points` `(V, 2)` (host).
+
+    Reduces blocks of 512 rows at once (a reduction over rows of a `(V, 2)`
+    array, or of a strided column, is several times slower in NumPy).
+    """
+    p = np.asarray(points)
+    if not p.shape[0]:
+        return np.zeros(2), np.zeros(2)
+    w = 512
+    n = p.shape[0] - p.shape[0] % w
+    blocks = p[:n].reshape(-1, 2 * w)
+    lo = np.minimum(blocks.min(axis=0, initial=np.inf).reshape(w, 2).min(axis=0), p[n:].min(axis=0, initial=np.inf))
+    hi = np.maximum(blocks.max(axis=0, initial=-np.inf).reshape(w, 2).max(axis=0), p[n:].max(axis=0, initial=-np.inf))
+    return lo.astype(np.float64), hi.astype(np.float64)
+
+
+def normalization_exponent(points, bounds=None) -> int:
     """The `k` with the largest `|coordinate|` of `points` in `[2^(k-1), 2^k)` (0 for all zeros).
 
-    **Arguments:** `points` `(V, 2)` float32 or float64, finite.
+    **Arguments:** `points` `(V, 2)` float32 or float64, finite; `bounds`
+    their `column_bounds` if already known.
 
     Raises `ValueError` when the nonzero `|coordinates|` span more than
     `2^MAX_RANGE_BITS` (module docs), naming the two extremes: then `2^-k`
     scaling would not be exact, nor Triangle's predicates reliable.
     """
-    a = np.abs(np.asarray(points, dtype=np.float64))
-    top, low = float(a.max(initial=0.0)), float(a.min(initial=0.0))
+    lo, hi = column_bounds(points) if bounds is None else bounds
+    top = float(max(np.abs(lo).max(), np.abs(hi).max()))
     if top == 0.0:
         return 0
-    if low == 0.0:
+    if lo.min() > 0 or hi.max() < 0:  # one sign: the smallest magnitude is a bound
+        low = float(lo.min() if lo.min() > 0 else -hi.max())
+    else:
+        a = np.abs(np.asarray(points, dtype=np.float64))
         low = float(a[a > 0].min())
     k = int(np.frexp(top)[1])  # top = f 2^k, f in [0.5, 1)
     if np.frexp(low)[1] <= k - MAX_RANGE_BITS:
@@ -91,8 +113,11 @@ def normalization_exponent(points) -> int:
 
 
 def scaled(x, k: int) -> np.ndarray:
-    """`x * 2^k` as float64, exact while the result stays in float64's normal range."""
+    """`x * 2^k` as float64, exact while the result stays in float64's normal range (`x` itself for
+    float64 `x` and `k = 0`: treat it as read-only)."""
     x = np.asarray(x, dtype=np.float64)
+    if k == 0:
+        return x
     return x * 2.0**k if abs(k) < 1000 else np.ldexp(x, k)
 
 
@@ -104,7 +129,7 @@ def normalized_points(points) -> np.ndarray:
     **Returns:** a new `(V, 2)` float64 C-contiguous array (host). The scaling
     is exact. Raises `ValueError` as `normalization_exponent`.
     """
-    return np.array(scaled(points, -normalization_exponent(points)), order="C")
+    return np.array(scaled(points, -normalization_exponent(points)), order="C", copy=True)
 
 
 def filter_frame(points, k: int | None = None) -> tuple[np.ndarray, float]:
@@ -123,15 +148,15 @@ def filter_frame(points, k: int | None = None) -> tuple[np.ndarray, float]:
     length-2 axis).
     """
     p = np.asarray(points)
-    k = normalization_exponent(p) if k is None else k
-    bounds = [(float(p[:, d].min()), float(p[:, d].max())) if p.size else (0.0, 0.0) for d in range(2)]
-    mids = [(lo + hi) / 2 for lo, hi in bounds]
-    halves = [(hi - lo) / 2 for lo, hi in bounds]
-    if all(abs(m) <= h for m, h in zip(mids, halves)):  # the origin is inside: centring gains at most 2x
+    lo, hi = column_bounds(p)
+    k = normalization_exponent(p, (lo, hi)) if k is None else k
+    mids = (lo + hi) / 2
+    halves = (hi - lo) / 2
+    if (np.abs(mids) <= 2 * halves).all():  # the box is near the origin: centring would gain at most 3x
         frame = (scaled(p, -k) if k else p).astype(np.float32)
         top = 1.0
     else:
-        half = max(halves)
+        half = float(halves.max())
         s = 2.0 ** -int(np.frexp(half)[1]) if half > 0 else 1.0
         frame = np.empty(p.shape, np.float32)
         for d in range(2):
@@ -209,17 +234,19 @@ def longest_edges_exact(points, triangles) -> np.ndarray:
     return decide_longest(points, tris, jnp.asarray(tris))[0]
 
 
-def decide_longest(points, triangles: np.ndarray, device_triangles: jax.Array) -> tuple[np.ndarray, jax.Array]:
+def decide_longest(points, triangles: np.ndarray, device_triangles: jax.Array,
+                   k: int | None = None) -> tuple[np.ndarray, jax.Array]:
     """`longest_edges_exact` for drivers that hold the triangles on both sides.
 
     **Arguments:** `points` `(V, 2)` float; `triangles` `(T, 3)` int32 on the
-    host and `device_triangles`, the same on the device.
+    host and `device_triangles`, the same on the device; `k` the points'
+    `normalization_exponent` if already known.
 
     **Returns:** `(longest, device_longest)`: `(T,)` int32 on the host and on
     the device (uploaded again only when some triangle was finished on the
     host).
     """
-    k = normalization_exponent(points)
+    k = normalization_exponent(points) if k is None else k
     frame, delta = filter_frame(points, k)
     longest_j, uncertain = certified_longest(jnp.asarray(frame), device_triangles, np.float32(delta))
     longest = np.array(longest_j)

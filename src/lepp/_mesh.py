@@ -15,7 +15,7 @@ import numpy as np
 from ._boundary import tree_walk
 from ._errors import MeshError, raise_on_error
 from ._fans import per_half_edge
-from ._exact import decide_longest, normalized_points
+from ._exact import decide_longest, normalization_exponent, scaled
 from ._labels import edge_labels, is_frontier
 from ._regions import find_regions
 from ._threads import Beside
@@ -161,7 +161,8 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     t0 = time.perf_counter()
     pts, tris, twins, cut, valid = tri.device_arrays()
     twins_np, valid_np = np.asarray(tri.twins), np.asarray(tri.valid)
-    longest_np, longest = decide_longest(tri.points, tri.triangles, tris)  # exactly, from float64 (lepp._exact)
+    k = normalization_exponent(tri.points)  # the points' power-of-two scale (lepp._exact)
+    longest_np, longest = decide_longest(tri.points, tri.triangles, tris, k)  # exactly, from float64
     labels = edge_labels(longest, cut)
     reg = find_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
@@ -173,7 +174,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     times["labels_regions"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    points_np = normalized_points(tri.points)  # the repair's areas, clear of overflow (exact scaling)
+    points_np = scaled(tri.points, -k)  # the repair's areas, clear of overflow (exact scaling)
     tris_np = np.asarray(tri.triangles)
     frontier = np.asarray(frontier_j)
     bars = np.flatnonzero(np.asarray(barrier_j))
