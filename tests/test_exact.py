@@ -1,7 +1,7 @@
 """Exact topology decisions (lepp._exact): against a `fractions.Fraction` reference, at every scale.
 
-The reference decides every triangle's longest edge from the exact rational
-values of the float64 coordinates; lepp must agree on every triangle, in
+The reference (`reference.exact_longest`) decides every triangle's longest
+edge from the exact rational values of the float64 coordinates; lepp must agree on every triangle, in
 both JAX modes (the conftest's `--x64` pass, and the other mode locally).
 """
 
@@ -14,21 +14,8 @@ import pytest
 
 import lepp
 from lepp._exact import certified_longest, filter_frame
+from reference import exact_longest
 from triangulations import hex_lattice, uniform_points
-
-
-def exact_longest(points, triangles) -> np.ndarray:
-    """Longest edge under (exact squared length, smaller id, larger id), by Fractions."""
-    p = [[Fraction(float(v)) for v in row] for row in np.asarray(points, np.float64)]
-    out = []
-    for t in np.asarray(triangles).tolist():
-        keys = []
-        for j in range(3):
-            a, b = t[j], t[(j + 1) % 3]
-            dx, dy = p[b][0] - p[a][0], p[b][1] - p[a][1]
-            keys.append((dx * dx + dy * dy, min(a, b), max(a, b), j))
-        out.append(max(keys)[3])
-    return np.array(out, np.int32)
 
 
 def _rotated(points, angle):
