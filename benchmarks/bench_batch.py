@@ -54,9 +54,9 @@ import numpy as np
 
 import lepp
 from _timing import measure, once
-from lepp._labels import edge_labels, longest_edges
-from lepp._reductions import region_areas, region_perimeters, region_triangle_counts, region_vertex_counts
-from lepp._regions import find_regions
+from lepp.kernels._labels import edge_labels, longest_edges
+from lepp.kernels._reductions import region_areas, region_perimeters, region_triangle_counts, region_vertex_counts
+from lepp.kernels._regions import find_regions
 
 
 def _timed(f):

@@ -41,7 +41,7 @@ PHASES = ("startup", "read", "labels_regions", "repair", "boundary", "mesh", "wr
 def write_triangle_files(base: str, n: int, seed: int) -> None:
     import triangle
 
-    from lepp._io import _float_chars, _int_chars, _join
+    from lepp.io._text import _float_chars, _int_chars, _join
 
     pts = np.random.default_rng(seed).random((n, 2))
     tris = triangle.triangulate({"vertices": pts}, "zQ")["triangles"]

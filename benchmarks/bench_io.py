@@ -10,7 +10,7 @@ Prints the median of `--repeats` runs (wall and CPU seconds) of:
   built by Python's `%` formatting (`"%.17g %.17g 0\\n" * V % tuple(...)`, the
   fastest plain-Python way, then one `str.join` per polygon line);
 - `read_off` on the file just written;
-- parsing Triangle's `.node` and `.ele` (`lepp._triangle_io`) and building the
+- parsing Triangle's `.node` and `.ele` (`lepp.triangulation._triangle_files`) and building the
   `Triangulation` from them (`from_triangle_files`, validation included), if
   `benchmarks/bench_cli.py` left `u<N>.node/.ele` in `--dir`.
 
@@ -26,7 +26,8 @@ import numpy as np
 
 import lepp
 from _timing import measure
-from lepp import _io, _triangle_io
+from lepp.io import _text as _io
+from lepp.triangulation import _triangle_files as _triangle_io
 
 
 def timed(f, repeats):

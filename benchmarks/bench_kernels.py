@@ -79,7 +79,7 @@ def bench(n: int, repeats: int, dtype, seed: int, order: str = "triangle") -> No
     )
     out = tr.triangulate({"vertices": p64}, "n")
     Triangulation = lepp.Triangulation
-    _tri = sys.modules["lepp._triangulation"]
+    _tri = sys.modules["lepp.triangulation._triangulation"]
 
     def prep():
         q = _tri._as_points(pts)

@@ -96,7 +96,8 @@ def longest_row(tri, repeats: int) -> str:
     plain = measure(lambda: lepp.longest_edges(jnp.asarray(pts), jnp.asarray(tris)), repeats)
     out = f"plain kernel ({jnp.asarray(pts).dtype}) {1e3 * plain.median:.1f} ms"
     if hasattr(lepp, "longest_edges_exact"):
-        from lepp._exact import certified_longest, filter_frame
+        from lepp.analysis import filter_frame
+from lepp.kernels import certified_longest
 
         exact = measure(lambda: lepp.longest_edges_exact(pts, tris), repeats)
         frame, delta = filter_frame(pts)

@@ -1,4 +1,4 @@
-"""Batched labelling (lepp._batch): padded stack under vmap and disjoint union.
+"""Batched labelling (lepp.batch._batch): padded stack under vmap and disjoint union.
 
 Every batched result is compared item by item with the single-triangulation
 driver `lepp.analyze`, and one item with the plain-Python reference. All

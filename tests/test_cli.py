@@ -1,6 +1,6 @@
 """The `lepp` command: `lepp mesh` inputs, outputs, error paths, progress and the subcommand registry.
 
-Most tests call `lepp._cli.main` in this process (no JAX start-up per test);
+Most tests call `lepp.cli._main.main` in this process (no JAX start-up per test);
 a few run the real command in a subprocess.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import lepp
-from lepp import _cli
+from lepp.cli import _main as _cli
 from triangulations import delaunay, random_flips
 
 N = 200  # one size for every mesh: the kernels compile once
@@ -186,7 +186,7 @@ def test_failure_after_staging_leaves_nothing(tmp_path, capsys, monkeypatch):
     def broken(stats):
         raise OSError(28, "No space left on device", str(tmp_path / "s.json"))
 
-    monkeypatch.setattr(lepp._io, "stats_json", broken)
+    monkeypatch.setattr(lepp.io, "stats_json", broken)
     rc, out, err = run(["mesh", "--random", N, "-o", tmp_path / "m.off", "--stats", tmp_path / "s.json"], capsys)
     assert rc == 2 and err == f"lepp: error: {tmp_path / 's.json'}: No space left on device\n"
     assert os.listdir(tmp_path) == []
@@ -316,7 +316,7 @@ def test_subprocess_background_read(tmp_path, points):
 
 def test_background_read_header_and_fallback(tmp_path, points):
     """In this process (JAX already running) the files are read here; headers parse with comments."""
-    from lepp._background_read import _header, read_triangle_files
+    from lepp.cli._background_read import _header, read_triangle_files
 
     pts, tris = delaunay(points)
     write_node(tmp_path / "t.node", pts)

@@ -1,4 +1,4 @@
-"""Exact topology decisions (lepp._exact): against a `fractions.Fraction` reference, at every scale.
+"""Exact topology decisions (lepp.analysis.longest_edges_exact): against a `fractions.Fraction` reference, at every scale.
 
 The reference (`reference.exact_longest`) decides every triangle's longest
 edge from the exact rational values of the float64 coordinates; lepp must agree on every triangle, in
@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import lepp
-from lepp._exact import certified_longest, filter_frame
+from lepp.analysis import filter_frame
+from lepp.kernels import certified_longest
 from reference import exact_longest
 from triangulations import hex_lattice, uniform_points
 
@@ -144,7 +145,7 @@ def test_nearly_collinear_triangles_of_a_rotated_lattice_keep_their_exact_orient
 
 def test_pslg_domains_at_extreme_scales_scale_exactly():
     """Triangle runs on normalised coordinates: a power-of-two copy of a domain gives the same mesh."""
-    from lepp._pslg import triangulate_pslg
+    from lepp.io._pslg import triangulate_pslg
 
     sq = {"vertices": np.array([[0, 0], [3, 0], [3, 3], [0, 3], [1, 1], [2, 1], [2, 2], [1, 2.0]]),
           "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4]]),
@@ -162,7 +163,7 @@ def test_pslg_domains_at_extreme_scales_scale_exactly():
 
 def test_max_area_with_an_exponent_reaches_triangle():
     """`max_area=1e-5` was written as `a1.0000000000000001e-05`, which Triangle reads as 1."""
-    from lepp._pslg import triangulate_pslg
+    from lepp.io._pslg import triangulate_pslg
 
     sq = {"vertices": np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]]),
           "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0]])}

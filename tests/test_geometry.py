@@ -1,4 +1,4 @@
-"""Differentiable per-group geometry (lepp._geometry) against NumPy shoelace references.
+"""Differentiable per-group geometry (lepp.kernels._geometry) against NumPy shoelace references.
 
 References here are written independently of the kernels: the polygon
 (shoelace) formulas for area, centroid and second moments applied to every

@@ -1,4 +1,4 @@
-"""OFF, JSON and point-file I/O (lepp._io) against plain-Python references."""
+"""OFF, JSON and point-file I/O (lepp.io._text) against plain-Python references."""
 
 import json
 import os
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import lepp
-from lepp import _io
+from lepp.io import _text as _io
 
 N_POINTS = 200  # one size for every mesh here: the kernels compile once
 

@@ -181,7 +181,7 @@ def test_hundred_thousand_polygons_draw(tmp_path):
 
 
 def test_lepp_plot_command(tmp_path, capsys):
-    from lepp._cli import main
+    from lepp.cli._main import main
 
     poly = os.path.join(DATA, "A.poly")
     out = tmp_path / "a.png"

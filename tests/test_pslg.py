@@ -353,7 +353,7 @@ def test_mesh_domain_returns_mesh_and_domain():
 def test_lepp_mesh_command_on_poly_files(tmp_path, capsys):
     import meshio
 
-    from lepp._cli import main
+    from lepp.cli._main import main
 
     poly = os.path.join(DATA, "la.poly")
     assert main(["mesh", poly, "-o", str(tmp_path / "la.off"), "-q"]) == 0

@@ -280,7 +280,7 @@ def test_lepp_quality_command(tmp_path, capsys):
     import matplotlib.pyplot as plt
     import triangle as tr
 
-    from lepp._cli import main
+    from lepp.cli._main import main
 
     poly = os.path.join(os.path.dirname(tr.__file__), "data", "face.poly")
     png, js = tmp_path / "q.png", tmp_path / "q.json"

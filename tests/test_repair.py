@@ -17,7 +17,7 @@ import pytest
 import lepp
 import reference as ref
 import triangulations as tg
-from lepp import _repair, _trees
+from lepp.polygons import _repair, _trees
 
 
 @functools.lru_cache(maxsize=None)

@@ -1,4 +1,4 @@
-"""Table 1 statistics (`lepp._stats`): hand-countable meshes, a plain-loop reference, the batched
+"""Table 1 statistics (`lepp.studies._stats`): hand-countable meshes, a plain-loop reference, the batched
 (disjoint-union) path item by item, the table's outputs, and a statistical band at 1e4 points.
 
 Meshes are padded to power-of-two buckets so the pipeline compiles once per bucket.
@@ -321,7 +321,7 @@ def test_figure7_example_writes_a_png(tmp_path):
 
 def test_lepp_stats_command(tmp_path, monkeypatch, capsys):
     """`lepp stats` through the command registry: table on stdout, files written, bad input -> status 2."""
-    cli = pytest.importorskip("lepp._cli")
+    cli = pytest.importorskip("lepp.cli._main")
     monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
     out = tmp_path / "t.csv"
     md = tmp_path / "t.md"

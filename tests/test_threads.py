@@ -1,10 +1,10 @@
-"""The host-thread helpers (`lepp._threads`): results, exceptions, and the switch that turns threads off."""
+"""The host-thread helpers (`lepp._accel._threads`): results, exceptions, and the switch that turns threads off."""
 
 import threading
 
 import pytest
 
-from lepp._threads import Beside, side_by_side, threads_allowed
+from lepp._accel._threads import Beside, side_by_side, threads_allowed
 
 
 def test_side_by_side_returns_results_in_order_and_uses_a_second_thread(monkeypatch):

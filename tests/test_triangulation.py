@@ -106,8 +106,8 @@ def test_from_arrays_with_and_without_neighbors(source):
 def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threaded):
     """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack), linked
     in one thread or in two halves in two."""
-    import lepp._triangulation as lt
-    from lepp._triangulation import build_twins, twins_from_neighbors
+    import lepp.triangulation._triangulation as lt
+    from lepp.triangulation._triangulation import build_twins, twins_from_neighbors
 
     import triangle as tr
 
@@ -152,7 +152,7 @@ def test_from_arrays_flips_clockwise_triangles():
 
 def _from_arrays_both_ways(monkeypatch, *args, **kw):
     """`from_arrays` with its twins thread forced on and forced off: results, or error messages."""
-    import lepp._triangulation as lt
+    import lepp.triangulation._triangulation as lt
 
     out = []
     for threshold in (1, 1 << 62):

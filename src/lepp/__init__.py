@@ -1,152 +1,103 @@
 """lepp: polygon meshes from the terminal-edge regions of a triangulation.
 
-The pipeline, in the order the data flows: triangulation → labels → regions
-(→ boundaries → repair → mesh). Kernels are jit-compiled JAX functions over
-flat arrays; drivers run them and return NumPy arrays.
+The names most users need are here; the expert API lives in subpackages,
+one per layer, in the order the data flows:
+
+- `lepp.triangulation`: the `Triangulation` type, validation, twins,
+  Delaunay builders, exact geometry helpers (host, NumPy);
+- `lepp.kernels`: jittable JAX kernels (longest edges, labels, regions,
+  fans, reductions, differentiable geometry);
+- `lepp.analysis`: exact longest edges and `analyze` (phases 2-3 on one
+  triangulation);
+- `lepp.batch`: many triangulations at once (stacks, unions, sharding);
+- `lepp.polygons`: region trees, tips, the repair, boundary assembly, `mesh`;
+- `lepp.io`: every reader and writer;
+- `lepp.studies`: Table 1 statistics, Voronoi meshes, quality, plots;
+- `lepp.errors`: the error types and kernel error codes.
+
+Names that used to live here and moved to a subpackage still resolve
+(`lepp.find_regions` is `lepp.kernels.find_regions`) for one release; they
+are listed in docs/changelog.md.
 """
 
-from ._triangulation import Triangulation, bucket_size
-from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
-from ._labels import half_edge_lengths2
-from ._exact import longest_edges_exact, normalized_points
-from ._pointer_jumping import NOT_CONVERGED, first_marked
-from ._regions import Regions, find_regions, region_parents
-from ._fans import fan_starts
-from ._reductions import CORRUPT_TWINS
-from ._reductions import (
-    RegionReductions,
-    region_areas,
-    region_perimeters,
-    region_triangle_counts,
-    region_vertex_counts,
-    triangle_areas,
-)
-from ._analysis import RegionAnalysis, analyze
-from ._errors import KernelError
-from ._geometry import (
-    GroupGeometry,
-    group_areas,
-    group_boundary,
-    group_centroids,
-    group_geometry,
-    group_perimeters,
-    group_second_moments,
-    grouping_from_points,
-)
-from ._batch import (
-    RegionArrays,
-    TriangulationBatch,
-    TriangulationUnion,
-    UnionAnalysis,
-    analyze_batch,
-    analyze_stack,
-    analyze_union,
-    batch_mesh,
-    stack_longest_edges,
-    bucket_shapes,
-    shard_batch,
-)
+import importlib as _importlib
 
-__version__ = "0.1.0"
+from .analysis import RegionAnalysis, analyze, longest_edges_exact
+from .errors import KernelError, MeshError
+from .io import (
+    PSLG,
+    mesh_domain,
+    read_off,
+    read_points,
+    read_poly,
+    read_polygons,
+    read_triangulation,
+    triangulate_pslg,
+    write_mesh,
+    write_off,
+    write_stats_json,
+)
+from .polygons import PolygonMesh, mesh
+from .studies import plot_mesh, polygon_quality, stats_table, voronoi_cells
+from .triangulation import Triangulation
+
+from ._version import __version__
 
 __all__ = [
-    "Triangulation",
-    "bucket_size",
-    "EdgeLabel",
-    "longest_edges",
-    "longest_edges_exact",
-    "normalized_points",
-    "edge_labels",
-    "is_frontier",
-    "half_edge_lengths2",
-    "CORRUPT_TWINS",
-    "first_marked",
-    "NOT_CONVERGED",
-    "Regions",
-    "find_regions",
-    "region_parents",
-    "fan_starts",
-    "RegionReductions",
-    "triangle_areas",
-    "region_areas",
-    "region_perimeters",
-    "region_triangle_counts",
-    "region_vertex_counts",
-    "KernelError",
-    "RegionAnalysis",
-    "analyze",
-    "GroupGeometry",
-    "group_areas",
-    "group_centroids",
-    "group_perimeters",
-    "group_second_moments",
-    "group_geometry",
-    "group_boundary",
-    "grouping_from_points",
-    "TriangulationBatch",
-    "TriangulationUnion",
-    "RegionArrays",
-    "UnionAnalysis",
-    "bucket_shapes",
-    "batch_mesh",
-    "shard_batch",
-    "analyze_stack",
-    "analyze_union",
-    "stack_longest_edges",
-    "analyze_batch",
-]
-
-from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, walk_successors
-from ._repair import RepairResult, find_tips, repair_barriers
-from ._errors import MeshError
-from ._mesh import PolygonMesh, mesh
-
-__all__ += [
-    "MULTIPLE_CYCLES",
-    "PolygonWalk",
-    "polygon_walk",
-    "walk_successors",
-    "RepairResult",
-    "find_tips",
-    "repair_barriers",
-    "MeshError",
-    "PolygonMesh",
     "mesh",
-]
-
-from ._plot import neighbour_colouring, plot_mesh, polygon_adjacency
-
-__all__ += ["plot_mesh", "polygon_adjacency", "neighbour_colouring"]
-
-from ._voronoi import VoronoiCells, unit_square, voronoi_cells
-from ._stats import PAPER_TABLE1, StatsTable, polygon_convexity, random_points, stats_table, table_row, table_rows
-
-__all__ += ["VoronoiCells", "voronoi_cells", "unit_square", "PAPER_TABLE1", "StatsTable", "polygon_convexity",
-            "random_points", "stats_table", "table_row", "table_rows"]
-
-from ._pslg import PSLG, Domain, mesh_domain, read_poly, triangulate_pslg, write_poly
-from ._quality import METRICS, PolygonQuality, kernel_areas, polygon_quality
-from ._formats import Polygons, load_mesh, polygon_cell_data, read_polygons, read_triangulation, write_mesh
-
-__all__ += [
+    "PolygonMesh",
+    "Triangulation",
+    "analyze",
+    "RegionAnalysis",
+    "longest_edges_exact",
+    "read_points",
+    "read_triangulation",
+    "read_polygons",
+    "read_off",
+    "write_off",
+    "write_mesh",
+    "write_stats_json",
     "PSLG",
-    "Domain",
     "read_poly",
-    "write_poly",
     "triangulate_pslg",
     "mesh_domain",
-    "METRICS",
-    "PolygonQuality",
     "polygon_quality",
-    "kernel_areas",
-    "Polygons",
-    "read_polygons",
-    "read_triangulation",
-    "write_mesh",
-    "polygon_cell_data",
-    "load_mesh",
+    "plot_mesh",
+    "stats_table",
+    "voronoi_cells",
+    "KernelError",
+    "MeshError",
 ]
 
-from ._io import mesh_stats, read_off, read_points, write_off, write_stats_json
+# old top-level names -> their subpackage (kept for one release; docs/changelog.md)
+_MOVED = {
+    "triangulation": ["bucket_size", "normalized_points"],
+    "kernels": [
+        "EdgeLabel", "longest_edges", "edge_labels", "is_frontier", "half_edge_lengths2", "CORRUPT_TWINS",
+        "first_marked", "NOT_CONVERGED", "Regions", "find_regions", "region_parents", "fan_starts",
+        "RegionReductions", "triangle_areas", "region_areas", "region_perimeters", "region_triangle_counts",
+        "region_vertex_counts", "GroupGeometry", "group_areas", "group_centroids", "group_perimeters",
+        "group_second_moments", "group_geometry", "group_boundary", "grouping_from_points",
+    ],
+    "batch": [
+        "RegionArrays", "TriangulationBatch", "TriangulationUnion", "UnionAnalysis", "analyze_batch",
+        "analyze_stack", "analyze_union", "batch_mesh", "bucket_shapes", "shard_batch", "stack_longest_edges",
+    ],
+    "polygons": ["MULTIPLE_CYCLES", "PolygonWalk", "polygon_walk", "walk_successors", "RepairResult", "find_tips",
+                 "repair_barriers"],
+    "studies": ["neighbour_colouring", "polygon_adjacency", "VoronoiCells", "unit_square", "PAPER_TABLE1",
+                "StatsTable", "polygon_convexity", "random_points", "table_row", "table_rows", "METRICS",
+                "PolygonQuality", "kernel_areas"],
+    "io": ["Domain", "write_poly", "Polygons", "polygon_cell_data", "load_mesh", "mesh_stats"],
+}
+_HOME = {name: pkg for pkg, names in _MOVED.items() for name in names}
 
-__all__ += ["write_off", "read_off", "write_stats_json", "mesh_stats", "read_points"]
+
+def __getattr__(name):
+    if name in _HOME:
+        return getattr(_importlib.import_module(f".{_HOME[name]}", __name__), name)
+    raise AttributeError(f"module 'lepp' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))

@@ -1,5 +1,5 @@
 """`python -m lepp`: the `lepp` command."""
 
-from ._cli import main
+from .cli import main
 
 raise SystemExit(main())

@@ -1,0 +1,72 @@
+"""Host work on two cores: NumPy's sorts, gathers, scatters and ufunc loops
+release the GIL, so two of them in two threads run side by side.
+
+Plain threads per call, not a pool: the CLI forks (`lepp.cli._background_read`),
+and a pool's idle worker would not exist in the child.
+
+No second thread is started when this process may run on one CPU only
+(`os.sched_getaffinity`), or when the environment sets `LEPP_NO_THREADS=1`
+(e.g. for many single-core worker processes side by side).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+
+__all__ = ["Beside", "side_by_side", "threads_allowed"]
+
+
+def threads_allowed() -> bool:
+    """Whether a second host thread may help: two or more usable CPUs, and no `LEPP_NO_THREADS=1`."""
+    if os.environ.get("LEPP_NO_THREADS", "") not in ("", "0"):
+        return False
+    try:
+        return len(os.sched_getaffinity(0)) > 1
+    except AttributeError:  # not on Linux
+        return (os.cpu_count() or 1) > 1
+
+
+class Beside:
+    """`fn()` in a second thread while the caller goes on; `result()` joins it.
+
+    With `threaded=False` (small inputs: a thread costs more than it saves)
+    `fn` runs at `result()` instead. Either way its exception surfaces there.
+    """
+
+    def __init__(self, fn, threaded: bool):
+        self._fn, self._out, self._thread = fn, None, None
+        if threaded and threads_allowed():
+            self._thread = threading.Thread(target=self._run, daemon=True)
+            self._thread.start()
+
+    def _run(self):
+        try:
+            self._out = (True, self._fn())
+        except BaseException as e:  # handed to result()
+            self._out = (False, e)
+
+    def result(self):
+        if self._thread is None:
+            return self._fn()
+        self._thread.join()
+        ok, value = self._out
+        if not ok:
+            raise value
+        return value
+
+    def wait(self) -> None:
+        """Let a thread whose result is no longer needed finish (it would compete for the cores)."""
+        if self._thread is not None:
+            self._thread.join()
+
+
+def side_by_side(fns, threaded: bool) -> list:
+    """`[f() for f in fns]`, the first in the caller and the others in threads when `threaded`."""
+    others = [Beside(f, threaded) for f in fns[1:]]
+    try:
+        first = fns[0]()
+    finally:
+        for o in others:
+            o.wait()
+    return [first] + [o.result() for o in others]

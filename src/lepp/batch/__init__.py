@@ -1,0 +1,31 @@
+"""Many triangulations at once: padded stacks under `vmap`, disjoint unions, sharding over devices."""
+
+from ._batch import (
+    BATCH_AXIS,
+    RegionArrays,
+    TriangulationBatch,
+    TriangulationUnion,
+    UnionAnalysis,
+    analyze_batch,
+    analyze_stack,
+    analyze_union,
+    batch_mesh,
+    bucket_shapes,
+    shard_batch,
+    stack_longest_edges,
+)
+
+__all__ = [
+    "BATCH_AXIS",
+    "TriangulationBatch",
+    "TriangulationUnion",
+    "RegionArrays",
+    "UnionAnalysis",
+    "bucket_shapes",
+    "batch_mesh",
+    "shard_batch",
+    "stack_longest_edges",
+    "analyze_stack",
+    "analyze_union",
+    "analyze_batch",
+]

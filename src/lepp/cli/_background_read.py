@@ -1,0 +1,239 @@
+"""Reading Triangle's `.node`/`.ele` files in a child process while this one gets ready.
+
+`lepp mesh` on large Triangle files spends about as long parsing and
+validating them (NumPy, one core) as it spends, in a fresh process, tracing
+the JAX kernels and loading them from the persistent compilation cache (the
+first `lepp.mesh` call costs 0.7-1 s more than the next one at 1e6 points).
+The machine has two cores, so the two can overlap: a forked child runs
+`Triangulation.from_triangle_files` and writes the arrays into shared memory
+while the parent runs `work(T, V)` (the CLI warms `lepp.mesh` up for the
+padded shapes). Threads do not help: NumPy's text parser holds the GIL (with
+a second busy thread, `np.fromstring` of a 1e6-point `.node` took 116 s
+instead of 0.55 s).
+
+The child is used only on Linux, for inputs of at least `min_triangles`
+triangles (env `LEPP_BACKGROUND_READ_MIN`, default 100000), and only while no
+JAX backend is initialized in this process (forking a running XLA runtime is
+unsafe). Otherwise, or if the child fails for any reason other than invalid
+input, the files are read here, after `work`. Invalid input raises the same
+`ValueError` as `Triangulation.from_triangle_files`.
+"""
+
+from __future__ import annotations
+
+import mmap
+import os
+import signal
+import sys
+from typing import Callable
+
+import numpy as np
+
+from ..triangulation import COMMENT
+from ..triangulation import Triangulation
+
+__all__ = ["read_triangle_files", "VertexText"]
+
+_DEFAULT_MIN_TRIANGLES = 100_000
+
+
+def _header(path: str, count: int) -> list[int] | None:
+    """The first `count` integers of a Triangle file (its header line), or None if unclear."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(1 << 16)
+    except OSError:
+        return None
+    head = COMMENT.sub(b"", head[: head.rfind(b"\n") + 1] if b"\n" in head else head)
+    tokens = head.split()[:count]
+    try:
+        return [int(t) for t in tokens] if len(tokens) == count else None
+    except ValueError:
+        return None
+
+
+def _can_fork() -> bool:
+    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return False
+    try:
+        from jax._src import xla_bridge
+
+        return not xla_bridge.backends_are_initialized()
+    except (ImportError, AttributeError):
+        return False
+
+
+def _min_triangles() -> int:
+    try:
+        return int(float(os.environ.get("LEPP_BACKGROUND_READ_MIN", _DEFAULT_MIN_TRIANGLES)))
+    except ValueError:
+        return _DEFAULT_MIN_TRIANGLES
+
+
+class _Child:
+    """A forked reader: length-prefixed messages on a pipe, arrays in shared memory."""
+
+    def __init__(self, pid: int, fd: int):
+        self.pid, self.fd = pid, fd
+
+    def message(self) -> bytes | None:
+        """The next message, or None if the child ended without sending it."""
+        head = self._read(8)
+        if head is None:
+            return None
+        return self._read(int.from_bytes(head, "little"))
+
+    def _read(self, n: int) -> bytes | None:
+        parts, got = [], 0
+        while got < n:
+            chunk = os.read(self.fd, n - got)
+            if not chunk:
+                return None
+            parts.append(chunk)
+            got += len(chunk)
+        return b"".join(parts)
+
+    def close(self, kill: bool = True) -> None:
+        """Reap the child (killing it first unless it is known to be done)."""
+        if self.fd < 0:
+            return
+        os.close(self.fd)
+        self.fd = -1
+        try:
+            if kill:
+                os.kill(self.pid, signal.SIGKILL)
+            os.waitpid(self.pid, 0)
+        except OSError:
+            pass
+
+
+def _send(fd: int, payload: bytes) -> None:
+    data = len(payload).to_bytes(8, "little") + payload
+    while data:
+        data = data[os.write(fd, data) :]
+
+
+class VertexText:
+    """The OFF vertex lines of the points, formatted by the reading child after it handed them over.
+
+    `result()` waits for them and returns `bytes`-like text (a memoryview),
+    or None if the child could not produce them (then format them here);
+    `close()` stops the child if the text is not wanted. Host only.
+    """
+
+    def __init__(self, child: _Child | None, shared: mmap.mmap | None):
+        self._child, self._shared = child, shared
+
+    def result(self):
+        if self._child is None:
+            return None
+        msg = self._child.message()
+        self._child.close(kill=msg is None)
+        self._child = None
+        if msg is None or not msg.startswith(b"text:"):
+            return None
+        return memoryview(self._shared)[: int(msg[len(b"text:") :])]
+
+    def close(self) -> None:
+        if self._child is not None:
+            self._child.close()
+            self._child = None
+
+
+_LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n"
+
+
+def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None,
+                        vertex_text: bool = False):
+    """`Triangulation.from_triangle_files(node, ele=ele)`, overlapped with `work(T, V)`.
+
+    **Arguments:** paths of the `.node` and `.ele` files; `work`: optional
+    callable given the number of triangles and of points announced by the
+    headers, run in this process while a forked child reads the files (its
+    exceptions are ignored: it is meant for warm-ups); `vertex_text`: the
+    child then also formats the OFF vertex lines of the points
+    (`lepp.io._text.off_vertex_chunks`) while this process goes on. The child is
+    not used, and the files are read here, when it cannot be (module docs).
+
+    **Returns:** `(triangulation, text)`: the validated `Triangulation`
+    (points float64 as parsed) and a `VertexText` (its `result()` is None
+    when no child formatted the text).
+    """
+    hn, he = _header(node, 4), _header(ele, 3)
+    if work is None or hn is None or he is None or he[0] < max(_min_triangles(), 1) or not _can_fork():
+        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
+    V, T = hn[0], he[0]
+    sizes = (16 * V, 12 * T, 12 * T)  # points (V, 2) float64, triangles (T, 3) int32, twins (3T,) int32
+    try:
+        shared = mmap.mmap(-1, sum(sizes))  # anonymous, shared with the child
+        text = mmap.mmap(-1, max(_LINE_BYTES * V, 1)) if vertex_text else None
+    except (OSError, OverflowError, ValueError):  # absurd header: let the plain reader explain
+        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child: read, validate, hand the arrays over, leave without any teardown
+        try:
+            os.close(r)
+            _child_main(w, node, ele, shared, sizes, text)
+        finally:
+            os._exit(0)
+    os.close(w)
+    child = _Child(pid, r)
+    try:
+        try:
+            work(T, V)
+        except Exception:
+            pass
+        status = child.message()
+    except BaseException:  # interrupted: do not leave the child behind
+        child.close()
+        raise
+    if status is None or not status.startswith(b"ok"):
+        child.close()
+        if status is not None and status.startswith(b"error:"):
+            raise ValueError(status[len(b"error:") :].decode("utf-8", "replace"))
+        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
+    buf = memoryview(shared)
+    points = np.frombuffer(buf, np.float64, 2 * V, 0).reshape(V, 2)
+    triangles = np.frombuffer(buf, np.int32, 3 * T, sizes[0]).reshape(T, 3)
+    twins = np.frombuffer(buf, np.int32, 3 * T, sizes[0] + sizes[1])
+    # validated by the child (`from_triangle_files`): the invariants hold
+    tri = Triangulation(points, triangles, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+    if text is None:
+        child.close(kill=False)
+        return tri, VertexText(None, None)
+    return tri, VertexText(child, text)
+
+
+def _child_main(w: int, node: str, ele: str, shared: mmap.mmap, sizes, text: mmap.mmap | None) -> None:
+    """What the forked child does; every outcome is one message (or two with the text)."""
+    try:
+        tri = Triangulation.from_triangle_files(node, ele=ele)
+        arrays = (tri.points, tri.triangles, tri.twins)
+        if not (all(a.nbytes == n for a, n in zip(arrays, sizes)) and tri.points.dtype == np.float64):
+            _send(w, b"fallback")
+            return
+        offset = 0
+        for a, n in zip(arrays, sizes):  # one copy each, straight into the shared buffer
+            np.frombuffer(shared, a.dtype, a.size, offset).reshape(a.shape)[...] = a
+            offset += n
+    except ValueError as e:
+        _send(w, b"error:" + str(e).encode("utf-8", "replace"))
+        return
+    except BaseException:
+        _send(w, b"fallback")
+        return
+    _send(w, b"ok")
+    if text is None:
+        return
+    from ..io import off_vertex_chunks
+
+    n = 0
+    try:
+        for chunk in off_vertex_chunks(tri.points):
+            text[n : n + len(chunk)] = chunk
+            n += len(chunk)
+    except BaseException:
+        _send(w, b"fallback")
+        return
+    _send(w, b"text:%d" % n)

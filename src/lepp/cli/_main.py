@@ -1,0 +1,515 @@
+"""The `lepp` command (also `python -m lepp`).
+
+    lepp mesh INPUT -o OUT.off [--stats STATS.json] [--repair max-area|middle|none]
+                               [--triangulator triangle|scipy] [-v] [-q]
+    lepp mesh --random N [--seed S] -o OUT.off ...
+
+Adding a subcommand
+-------------------
+Subcommands live in a registry (`COMMANDS`). To add one, create a module
+`src/lepp/cli/_cmd_<name>.py` (it is found and imported by `main`; nothing else to
+edit) with a function registered by `@command`:
+
+    import argparse
+    from ._main import CLIError, UI, command, add_input_arguments, load_input
+
+    def _arguments(p: argparse.ArgumentParser) -> None:
+        add_input_arguments(p)                   # INPUT or --random N --seed S
+        p.add_argument("-o", "--output", required=True)
+
+    @command("quality", help="per-polygon quality measures", arguments=_arguments)
+    def quality(args: argparse.Namespace, ui: UI) -> int | None:
+        with ui.phase("reading"):
+            data, source = load_input(args)      # Triangulation or (V, 2) points
+        ...                                      # raise CLIError("...") on bad input
+        return 0                                 # None also means 0
+
+Rules for subcommand modules: import heavy optional packages (matplotlib)
+inside the function, not at module level; report bad input by raising
+`CLIError`, `ValueError` or `OSError` (`main` prints the one-line
+`lepp: error: ...` and exits with status 2, no traceback); write outputs with
+`stage_outputs` (temporary files renamed at the end, so a failure leaves no
+partial file); time phases with `ui.phase(name)`, which also shows progress
+on a terminal (or always with `--verbose`).
+
+JAX's persistent compilation cache is enabled by `main` only (never on
+library import), in `$LEPP_CACHE_DIR`, else `$XDG_CACHE_HOME/lepp/jax`, else
+`~/.cache/lepp/jax`; `LEPP_NO_COMPILE_CACHE=1` turns it off.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import importlib
+import io
+import os
+import pkgutil
+import sys
+import tempfile
+import threading
+import time
+from typing import Callable, Iterator
+
+from ._errors import CLIError
+
+__all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments", "check_input", "load_input",
+           "check_writable", "stage_outputs"]
+
+EXIT_INPUT = 2  # unreadable or invalid input, bad usage
+
+
+@dataclasses.dataclass(frozen=True)
+class Command:
+    name: str
+    help: str
+    arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace, "UI"], "int | None"]
+
+
+COMMANDS: dict[str, Command] = {}
+
+
+def command(name: str, *, help: str, arguments: Callable[[argparse.ArgumentParser], None] | None = None):
+    """Register `run(args, ui) -> int | None` as the subcommand `lepp <name>`."""
+
+    def register(run):
+        if name in COMMANDS:
+            raise RuntimeError(f"lepp subcommand {name!r} registered twice")
+        COMMANDS[name] = Command(name, help, arguments or (lambda p: None), run)
+        return run
+
+    return register
+
+
+# -- progress ---------------------------------------------------------------
+
+
+class UI:
+    """Progress on stderr: phase names with elapsed times.
+
+    With `verbose`, every phase is logged as it starts and ends. Otherwise, on
+    a terminal, a phase that is still running after `delay` seconds shows
+    `lepp: <phase>...` and then its time; elsewhere nothing is shown.
+    """
+
+    def __init__(self, verbose: bool = False, quiet: bool = False, stream=None, delay: float = 1.0):
+        self._owned = None
+        if stream is None:
+            stream = sys.stderr
+            try:  # a stream of its own: stays live while `_filter_xla_log` holds fd 2
+                self._owned = stream = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
+            except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
+                pass
+        self.stream = stream
+        self.verbose = verbose and not quiet
+        tty = getattr(self.stream, "isatty", lambda: False)()
+        self.live = not quiet and not verbose and tty
+        self.quiet = quiet
+        self.delay = delay
+        self.times: dict[str, float] = {}
+        self.t_start = time.perf_counter()
+        self._lock = threading.Lock()
+
+    def close(self) -> None:
+        if self._owned is not None:
+            self._owned.close()
+            self._owned = None
+
+    def log(self, message: str) -> None:
+        """A line on stderr, only with `--verbose`."""
+        if self.verbose:
+            self.stream.write(f"lepp: {message}\n")
+            self.stream.flush()
+
+    @contextlib.contextmanager
+    def phase(self, name: str) -> Iterator[None]:
+        """Time a phase (recorded in `times[name]`, summed if repeated) and show its progress."""
+        shown = [False]
+
+        def show():
+            with self._lock:
+                if not shown[0] and not done[0]:
+                    self.stream.write(f"lepp: {name}...")
+                    self.stream.flush()
+                    shown[0] = True
+
+        done = [False]
+        timer = None
+        if self.verbose:
+            show()
+        elif self.live:
+            timer = threading.Timer(self.delay, show)
+            timer.daemon = True
+            timer.start()
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            dt = time.perf_counter() - t0
+            self.times[name] = self.times.get(name, 0.0) + dt
+            if timer is not None:
+                timer.cancel()
+            with self._lock:
+                done[0] = True
+                if shown[0]:
+                    self.stream.write(f" {dt:.2f} s\n")
+                    self.stream.flush()
+
+
+# -- shared helpers for subcommands ----------------------------------------
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(float(text)) if "e" in text.lower() else int(text)
+    except (ValueError, OverflowError):
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if n < 3:
+        raise argparse.ArgumentTypeError(f"need at least 3 points, got {n}")
+    return n
+
+
+def add_input_arguments(p: argparse.ArgumentParser) -> None:
+    """`INPUT` (points or Triangle files) or `--random N [--seed S]`, and `--triangulator`."""
+    p.add_argument("input", nargs="?", metavar="INPUT",
+                   help="points: .npy (V, 2) array, text file of 'x y' lines, or Triangle .node "
+                        "(its .ele beside it, if any, is used as the triangulation)")
+    p.add_argument("--random", type=_positive_int, metavar="N",
+                   help="instead of INPUT: N uniform random points in the unit square (1e6 allowed)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed for --random (default 0)")
+    p.add_argument("--triangulator", choices=("triangle", "scipy"), default="triangle",
+                   help="Delaunay triangulator for point input (default triangle)")
+
+
+def check_input(args: argparse.Namespace) -> None:
+    """Raise `CLIError` unless exactly one of `INPUT` and `--random` was given."""
+    if (args.input is None) == (args.random is None):
+        raise CLIError("give either INPUT or --random N (not both)")
+
+
+def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | None = None,
+               vertex_text: bool = False):
+    """The input of `add_input_arguments`: `(Triangulation or (V, 2) points, source dict)`.
+
+    `warm_up(T, V)`, if given, runs while large Triangle `.node`/`.ele` files
+    are read by a child process (`lepp.cli._background_read`); it may not run.
+    With `vertex_text` that child then formats the OFF vertex lines, and
+    `args.vertex_text` holds its `VertexText` (None for other inputs).
+    """
+    import numpy as np
+
+    args.vertex_text = None
+
+    from ._domain import load_domain, wants_domain
+
+    check_input(args)
+    if wants_domain(args):  # a .poly domain (lepp.cli._domain); domain options without one are an error
+        return load_domain(args)
+    if args.random is not None:
+        pts = np.random.default_rng(args.seed).random((args.random, 2))
+        return pts, {"input": None, "random": args.random, "seed": args.seed, "triangulation": args.triangulator}
+    path = args.input
+    from ..io import read_points
+    if path.lower().endswith((".ele", ".neigh")):
+        raise CLIError(f"{path}: give the .node file (its .ele is read from beside it)")
+    if path.lower().endswith(".node"):
+        ele = path[: -len(".node")] + ".ele"
+        if os.path.exists(ele):
+            from ._background_read import read_triangle_files
+
+            if not os.path.exists(path):
+                raise CLIError(f"cannot read {path}: No such file or directory")
+            # A .neigh beside them is not read: building the twins by sorting
+            # edge keys gives the same arrays and is faster than parsing it.
+            tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text)
+            return tri, {"input": path, "triangulation": os.path.basename(ele)}
+    return read_points(path), {"input": path, "triangulation": args.triangulator}
+
+
+def check_writable(path: str, option: str) -> None:
+    """Raise `CLIError` unless `path` can be written (its folder exists, is writable; not a folder)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise CLIError(f"{option} {path}: is a folder")
+    if not os.path.isdir(folder):
+        raise CLIError(f"{option} {path}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise CLIError(f"{option} {path}: folder {folder} is not writable")
+
+
+_check_writable = check_writable  # older name
+
+
+@contextlib.contextmanager
+def stage_outputs() -> Iterator[Callable]:
+    """Stage output files, renamed into place together when the block ends without error.
+
+    `stage(path, data)` writes `data` (bytes or an iterable of bytes) to a
+    temporary file beside `path`; on an error every staged file is removed.
+    """
+    from ..io import commit_file, discard_file, stage_file
+
+    staged: list[tuple[str, str]] = []
+
+    def stage(path, data) -> None:
+        staged.append((stage_file(path, data), path))
+
+    try:
+        yield stage
+    except BaseException:
+        for tmp, _ in staged:
+            discard_file(tmp)
+        raise
+    for i, (tmp, path) in enumerate(staged):
+        try:
+            commit_file(tmp, path)
+        except BaseException:
+            for t, _ in staged[i + 1 :]:
+                discard_file(t)
+            raise
+
+
+# -- lepp mesh --------------------------------------------------------------
+
+
+def _mesh_arguments(p: argparse.ArgumentParser) -> None:
+    from ._domain import add_domain_arguments
+
+    add_input_arguments(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT.off",
+                   help="polygon mesh: .off, or .vtu/.vtk/... (meshio, with per-polygon cell data)")
+    p.add_argument("--stats", metavar="STATS.json", help="also write counts and per-phase times (JSON)")
+    p.add_argument("--repair", choices=("max-area", "middle", "none"), default="max-area",
+                   help="barrier-edge repair criterion (default max-area, the paper's)")
+    add_domain_arguments(p)
+
+
+def _mesh_warm_up(repair: str) -> Callable[[int, int], None]:
+    """`work(T, V)`: trace and load (or compile) `lepp.mesh`'s kernels for the shapes `mesh` will pad to.
+
+    Runs `mesh` on a small Delaunay triangulation padded to those shapes; the
+    few stages whose shapes depend on the data itself load later, when used.
+    """
+
+    def work(T: int, V: int) -> None:
+        import numpy as np
+
+        from ..polygons import mesh
+        from ..triangulation import Triangulation, fine_bucket_size
+
+        small = Triangulation.from_points(np.random.default_rng(0).random((400, 2)))
+        mesh(small.pad(fine_bucket_size(T), fine_bucket_size(V)), repair=repair, pad=False)
+
+    return work
+
+
+@command("mesh", help="polygon mesh of terminal-edge regions (OFF)", arguments=_mesh_arguments)
+def mesh_command(args: argparse.Namespace, ui: UI) -> int:
+    check_input(args)
+    check_writable(args.output, "-o")
+    if args.stats:
+        check_writable(args.stats, "--stats")
+    with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
+        data, source = load_input(args, warm_up=_mesh_warm_up(args.repair),
+                                  vertex_text=args.output.lower().endswith(".off"))
+    try:
+        return _mesh_and_write(args, ui, data, source)
+    finally:
+        if args.vertex_text is not None:
+            args.vertex_text.close()
+
+
+def _mesh_and_write(args: argparse.Namespace, ui: UI, data, source: dict) -> int:
+    from ..io import mesh_stats, off_file_chunks, stats_json
+    from ..polygons import mesh
+    from ..triangulation import Triangulation
+
+    if not isinstance(data, Triangulation):
+        with ui.phase("triangulating"):
+            data = Triangulation.from_points(data, method=args.triangulator)
+    with ui.phase("meshing"):
+        m = mesh(data, repair=args.repair)
+    for k, v in m.timings.items():
+        if k != "triangulate":
+            ui.log(f"  {k:<15} {v:.3f} s")
+    seconds = {"startup": ui.times.get("startup", 0.0)}
+    seconds["read"] = sum(v for k, v in ui.times.items() if k.startswith(("reading", "generating")))
+    seconds.update(m.timings)
+    seconds["triangulate"] = ui.times.get("triangulating", 0.0)
+    seconds["mesh"] = ui.times["meshing"]  # labels_regions + repair + boundary
+    with stage_outputs() as stage:
+        with ui.phase("writing " + os.path.basename(args.output)):
+            if args.output.lower().endswith(".off"):
+                text = args.vertex_text.result() if args.vertex_text is not None else None
+                stage(args.output, off_file_chunks(m, text))
+            else:
+                from ._domain import mesh_file_bytes
+
+                stage(args.output, mesh_file_bytes(args.output, m, domain=getattr(args, "domain", None)))
+        seconds["write_off"] = ui.times["writing " + os.path.basename(args.output)]
+        seconds["total"] = time.perf_counter() - ui.t_start + seconds["startup"]
+        counts = m.counts()
+        if args.stats:
+            stats = mesh_stats(m, {"seconds": seconds, **source, "output": args.output})
+            stats["seconds"] = {k: stats["seconds"][k] for k in seconds}  # phase order
+            stage(args.stats, stats_json(stats))
+    if not ui.quiet:
+        sizes = m.sizes
+        print(f"{counts['vertices']} points, {counts['triangles']} triangles, "
+              f"{counts['terminal_edge_regions']} terminal-edge regions, {counts['barrier_edge_tips']} "
+              f"barrier-edge tips -> {counts['polygons']} polygons "
+              f"({sizes.mean() if sizes.size else 0:.2f} edges on average, repair {m.repair}) "
+              f"in {seconds['total']:.2f} s: {args.output}")
+    return 0
+
+
+# -- main -------------------------------------------------------------------
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit status 2
+        self.exit(EXIT_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _seconds_since_process_start() -> float:
+    """Wall time since this process started (Linux; 0 elsewhere)."""
+    try:
+        with open("/proc/self/stat") as f:
+            start = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            up = float(f.read().split()[0])
+        return max(0.0, up - start / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def _enable_compilation_cache() -> bool:
+    """Turn on JAX's persistent compilation cache (see the module docstring); True if on."""
+    if os.environ.get("LEPP_NO_COMPILE_CACHE", "") not in ("", "0"):
+        return False
+    folder = os.environ.get("LEPP_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "lepp", "jax")
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError:
+        return False
+    import jax
+
+    jax.config.update("jax_compilation_cache_dir", folder)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    return True
+
+
+@contextlib.contextmanager
+def _filter_xla_log() -> Iterator[None]:
+    """Drop XLA's spurious `cpu_aot_loader` lines from stderr (fd 2) while the block runs.
+
+    Every executable loaded from JAX's persistent cache on CPU logs an
+    E-level "Target machine feature +prefer-no-gather is not supported on the
+    host machine" block (jax-ml/jax#38445, openxla/xla#44565: LLVM tuning
+    flags taken for CPU features); the executable still loads and runs. The
+    log threshold is read when jaxlib loads, before `main` runs, so fd 2 is
+    sent to a temporary file and everything else in it is passed on after.
+    """
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):
+        yield
+        return
+    sink = tempfile.TemporaryFile()
+    os.dup2(sink.fileno(), 2)
+    try:
+        yield
+    finally:
+        try:
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+        os.dup2(saved, 2)
+        os.close(saved)
+        sink.seek(0)
+        kept = [line for line in sink.read().splitlines(keepends=True)
+                if not (b"cpu_aot_loader" in line and b"Target machine feature +prefer-no-" in line)]
+        sink.close()
+        if kept:
+            os.write(2, b"".join(kept))
+
+
+def _load_subcommand_modules() -> None:
+    from .. import cli
+
+    for info in pkgutil.iter_modules(cli.__path__):
+        if info.name.startswith("_cmd_"):
+            try:
+                importlib.import_module(f"lepp.cli.{info.name}")
+            except Exception as e:  # a broken plug-in must not take `lepp mesh` down
+                sys.stderr.write(f"lepp: warning: subcommand module {info.name} failed to load: {e}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .._version import __version__
+
+    _load_subcommand_modules()
+    parser = _Parser(prog="lepp", description="Polygon meshes from terminal-edge regions (Polylla).")
+    parser.add_argument("--version", action="version", version=f"lepp {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for cmd in COMMANDS.values():
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
+        cmd.arguments(p)
+        p.add_argument("-v", "--verbose", action="store_true", help="log every phase with its time on stderr")
+        p.add_argument("-q", "--quiet", action="store_true", help="no summary, no progress")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run `lepp` with `argv`; returns the exit status.
+
+    Without `argv` (the program itself: the `lepp` script, `python -m lepp`)
+    it reads `sys.argv[1:]` and, once done, ends the process with `os._exit`
+    after flushing stdout and stderr: interpreter teardown (freeing the
+    arrays, JAX's backend, modules) takes 0.3-0.6 s after a 1e6-point mesh and
+    does nothing useful (outputs are closed and renamed by then).
+    """
+    rc = _run(argv)
+    if argv is None:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except (OSError, ValueError):
+            pass
+        os._exit(rc)
+    return rc
+
+
+def _run(argv: list[str] | None) -> int:
+    startup = _seconds_since_process_start()
+    t_start = time.perf_counter()
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_INPUT
+    ui = UI(verbose=args.verbose, quiet=args.quiet)
+    ui.t_start = t_start
+    ui.times["startup"] = startup
+    cached = _enable_compilation_cache()
+    from ..errors import KernelError
+
+    try:
+        with _filter_xla_log() if cached else contextlib.nullcontext():
+            return COMMANDS[args.command].run(args, ui) or 0
+    except (CLIError, ValueError, OSError, KernelError) as e:  # MeshError is a KernelError
+        msg = " ".join(str(e).split()) or type(e).__name__
+        if isinstance(e, OSError) and e.filename and e.strerror:
+            msg = f"{e.filename}: {e.strerror}"
+        sys.stderr.write(f"lepp: error: {msg}\n")
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write("lepp: interrupted\n")
+        return 130
+    finally:
+        ui.close()

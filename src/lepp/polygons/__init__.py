@@ -1,0 +1,35 @@
+"""Phases 4-5 on the host: region trees, barrier-edge tips, the repair, boundary assembly, `mesh`.
+
+`mesh` is the driver: triangulation → exact longest edges → labels →
+regions (JAX) → tips and the repair (NumPy) → the boundary walk over the
+region trees → a `PolygonMesh` of CSR polygons. Its phases read top to
+bottom in `lepp/polygons/_mesh.py`.
+"""
+
+from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, rank_walks, tree_walk, walk_successors
+from ._csr import polygon_rings, ranks, shoelace_areas
+from ._mesh import PolygonMesh, mesh
+from ._repair import Criterion, RepairResult, find_tips, repair_barriers
+from ._trees import cut_links, subtree_sums, tree_levels, tree_links
+
+__all__ = [
+    "mesh",
+    "PolygonMesh",
+    "Criterion",
+    "RepairResult",
+    "find_tips",
+    "repair_barriers",
+    "tree_links",
+    "cut_links",
+    "tree_levels",
+    "subtree_sums",
+    "tree_walk",
+    "polygon_walk",
+    "walk_successors",
+    "rank_walks",
+    "PolygonWalk",
+    "MULTIPLE_CYCLES",
+    "polygon_rings",
+    "ranks",
+    "shoelace_areas",
+]
