@@ -371,12 +371,10 @@ def test_walks_start_after_the_longest_edge_of_their_root(kind, n, repair):
 
 def _threads(monkeypatch, on: bool) -> None:
     """Force the host's second threads (`lepp._accel._threads`) on for every input size, or off."""
-    import lepp.polygons._boundary as lb
-    import lepp.polygons._mesh as lm
-    import lepp.polygons._repair as lr
+    from lepp._accel import THREAD_MIN_WORK
 
-    for module, name in ((lb, "_THREADED_WALK_MIN"), (lr, "_THREADED_REPAIR_MIN"), (lm, "_THREADED_PINCH_MIN")):
-        monkeypatch.setattr(module, name, 1 if on else 1 << 62)
+    for kind in ("tree walk", "tip fans", "pinch candidates"):
+        monkeypatch.setitem(THREAD_MIN_WORK, kind, 1 if on else 1 << 62)
 
 
 @pytest.mark.parametrize("repair", REPAIRS)

@@ -106,12 +106,12 @@ def test_from_arrays_with_and_without_neighbors(source):
 def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threaded):
     """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack), linked
     in one thread or in two halves in two."""
-    import lepp.triangulation._triangulation as lt
+    from lepp._accel import THREAD_MIN_WORK
     from lepp.triangulation._triangulation import build_twins, twins_from_neighbors
 
     import triangle as tr
 
-    monkeypatch.setattr(lt, "_THREADED_TWINS_MIN", 1 if threaded else 1 << 62)
+    monkeypatch.setitem(THREAD_MIN_WORK, "twins", 1 if threaded else 1 << 62)
     single = np.array([[0, 1, 2]], dtype=np.int32)
     np.testing.assert_array_equal(build_twins(single, 3), [3, 3, 3])
 
@@ -152,11 +152,11 @@ def test_from_arrays_flips_clockwise_triangles():
 
 def _from_arrays_both_ways(monkeypatch, *args, **kw):
     """`from_arrays` with its twins thread forced on and forced off: results, or error messages."""
-    import lepp.triangulation._triangulation as lt
+    from lepp._accel import THREAD_MIN_WORK
 
     out = []
     for threshold in (1, 1 << 62):
-        monkeypatch.setattr(lt, "_THREADED_TWINS_MIN", threshold)
+        monkeypatch.setitem(THREAD_MIN_WORK, "twins", threshold)
         try:
             out.append(lepp.Triangulation.from_arrays(*args, **kw))
         except ValueError as e:

@@ -1,10 +1,13 @@
-"""Every speed device of lepp in one place (private): host threads with one policy.
+"""Every speed device of lepp in one place (private): host threads with one policy, aligned buffers.
 
 The algorithm modules call these and read as the method does; nothing else
-in the package starts a thread. `LEPP_NO_THREADS=1` (or a one-CPU affinity)
-turns every thread off.
+in the package starts a thread or aligns a buffer. `THREAD_MIN_WORK` is the
+one threading policy; `LEPP_NO_THREADS=1` (or a one-CPU affinity) turns
+every thread off.
 """
 
-from ._threads import Beside, side_by_side, threads_allowed
+from ._buffers import aligned_copy, aligned_empty, padded
+from ._threads import THREAD_MIN_WORK, Beside, side_by_side, threads_allowed, threads_pay_off
 
-__all__ = ["Beside", "side_by_side", "threads_allowed"]
+__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "threads_allowed", "Beside", "side_by_side",
+           "aligned_empty", "aligned_copy", "padded"]

@@ -14,7 +14,15 @@ from __future__ import annotations
 import os
 import threading
 
-__all__ = ["Beside", "side_by_side", "threads_allowed"]
+__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "Beside", "side_by_side", "threads_allowed"]
+
+#: The one threading policy: from how many items of work each place's second
+#: thread pays for itself (measured in docs/performance.md, "Threads"). Keys
+#: name the places: `Triangulation.from_arrays` building and linking twins
+#: beside its corner scan (triangles), the boundary tree walk in two halves
+#: (polygons), the repair's tip fans beside the subtree areas (tips), and
+#: `mesh` listing pinch candidates beside the tip repair (tips).
+THREAD_MIN_WORK = {"twins": 1 << 15, "tree walk": 1 << 13, "tip fans": 1 << 10, "pinch candidates": 1 << 10}
 
 
 def threads_allowed() -> bool:
@@ -25,6 +33,11 @@ def threads_allowed() -> bool:
         return len(os.sched_getaffinity(0)) > 1
     except AttributeError:  # not on Linux
         return (os.cpu_count() or 1) > 1
+
+
+def threads_pay_off(work: int, kind: str) -> bool:
+    """Whether the place `kind` (a key of `THREAD_MIN_WORK`) should use a second thread for `work` items."""
+    return work >= THREAD_MIN_WORK[kind] and threads_allowed()
 
 
 class Beside:

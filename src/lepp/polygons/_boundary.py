@@ -31,7 +31,7 @@ import numpy as np
 from ..kernels import fan_starts
 from ..triangulation import next_half_edge
 from ..kernels import max_rounds
-from .._accel import side_by_side
+from .._accel import side_by_side, threads_pay_off
 from ._trees import subtree_sums, tree_levels
 
 __all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "tree_walk", "MULTIPLE_CYCLES"]
@@ -198,7 +198,7 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     T = links.shape[0]
     pairs = np.ascontiguousarray(links).view(np.int64)  # (T, 2): x | v << 32 for e1, e2
     # two halves of the polygons, each walked by one thread (NumPy releases the GIL)
-    threaded = roots.size >= _THREADED_WALK_MIN
+    threaded = threads_pay_off(roots.size, "tree walk")
     batches = np.array_split(roots.astype(np.int64), 2 if threaded else 1)
     ups = side_by_side([lambda b=b: _tree_sizes(pairs, b, longest, twins, frontier, T) for b in batches], threaded)
     offsets = np.zeros(roots.size + 1, np.int64)
@@ -213,9 +213,6 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     both = out.view(np.int32).reshape(-1, 2)
     return offsets, np.ascontiguousarray(both[:, 1]), np.ascontiguousarray(both[:, 0]), poly_of, ok
 
-
-# from this many polygons on, tree_walk runs in two threads
-_THREADED_WALK_MIN = 1 << 13
 
 
 def _tree_sizes(pairs, roots, longest, twins, frontier, limit):

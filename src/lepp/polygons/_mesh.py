@@ -20,7 +20,7 @@ from ..analysis import decide_longest
 from ..triangulation import normalization_exponent, scaled
 from ..kernels import edge_labels, is_frontier
 from ..kernels import find_regions
-from .._accel import Beside
+from .._accel import Beside, threads_pay_off
 from ._repair import (Criterion, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
                       tips_at, vertex_runs)
 from ._trees import cut_links, tree_links
@@ -119,8 +119,6 @@ class PolygonMesh:
         }
 
 
-# from this many tips on, mesh lists the pinch candidates in a second thread
-_THREADED_PINCH_MIN = 1 << 10
 
 
 @jax.jit
@@ -185,7 +183,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     links = np.array(links_j)  # cut_links writes to it
     # where pinches may be, beside the tip repair (a second thread, lepp._accel._threads)
     pinch = Beside(lambda b=bars: pinch_candidates(*runs_j, b, tris_np),
-                   threaded=repair != "none" and found[0].size >= _THREADED_PINCH_MIN)
+                   threads_pay_off(found[0].size if repair != "none" else 0, "pinch candidates"))
     rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found,
                          links=links, longest=longest_np)
     final = frontier.copy()

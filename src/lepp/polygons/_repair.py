@@ -44,7 +44,7 @@ from ..kernels import per_half_edge
 from ..triangulation import next_half_edge
 from ..analysis import longest_edges_exact
 from ..kernels import per_vertex_sums, many_runs, run_code
-from .._accel import side_by_side
+from .._accel import side_by_side, threads_pay_off
 from ._trees import subtree_sums, tree_levels, tree_links
 from ..triangulation import double_areas
 
@@ -362,9 +362,6 @@ class RepairResult:
     barrier: np.ndarray
 
 
-# from this many tips on, repair_barriers lists their fans in a second thread
-_THREADED_REPAIR_MIN = 1 << 10
-
 
 def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
                     criterion: Criterion = "max-area", *, found=None, links=None, longest=None) -> RepairResult:
@@ -394,7 +391,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     sub, fans = side_by_side([
         lambda: subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
                                        np.unique(tree_roots(parent, barrier // 3))),
-        lambda: tip_fans(twins, parent, barrier)], threaded=tips.size >= _THREADED_REPAIR_MIN)
+        lambda: tip_fans(twins, parent, barrier)], threads_pay_off(tips.size, "tip fans"))
     origin = triangles.reshape(-1)
     tip_tri = barrier // 3
     cuts = []

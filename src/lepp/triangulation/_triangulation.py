@@ -22,7 +22,7 @@ import numpy as np
 
 from ._exact import fix_orientations, normalization_exponent, normalized_points, scaled
 from ._half_edges import next_half_edge, prev_half_edge
-from .._accel import Beside, side_by_side
+from .._accel import Beside, aligned_copy, aligned_empty, padded, side_by_side, threads_pay_off
 
 __all__ = ["Triangulation"]
 
@@ -47,7 +47,7 @@ def as_points(points) -> np.ndarray:
             f"first: {idx[:5].tolist()}"
         )
     # one copy, cast on the way (float32 kept, other types become float64)
-    return _aligned_copy(pts, pts.dtype if pts.dtype in (np.float32, np.float64) else np.float64)
+    return aligned_copy(pts, pts.dtype if pts.dtype in (np.float32, np.float64) else np.float64)
 
 
 def _check_not_collinear(pts: np.ndarray) -> None:
@@ -165,10 +165,6 @@ def _ray_crossings(tris: np.ndarray, ys, num_points: int) -> np.ndarray:
     return np.bincount(np.concatenate(hits), minlength=num_points)
 
 
-# from this many triangles on, from_arrays builds twins in a second thread
-_THREADED_TWINS_MIN = 1 << 15
-
-
 def _as_triangles(triangles, num_points: int) -> np.ndarray:
     """Validated `(T, 3)` int32 copy of `triangles` (never a view of the caller's array)."""
     tris = np.asarray(triangles)
@@ -192,7 +188,7 @@ def _as_triangles(triangles, num_points: int) -> np.ndarray:
         )
     if num_points > np.iinfo(np.int32).max // 4:
         raise ValueError("too many points for int32 indices")
-    tris = _aligned_copy(tris, np.int32)
+    tris = aligned_copy(tris, np.int32)
     rep = (tris[:, 0] == tris[:, 1]) | (tris[:, 1] == tris[:, 2]) | (tris[:, 0] == tris[:, 2])
     if rep.any():
         t = int(np.flatnonzero(rep)[0])
@@ -214,7 +210,7 @@ def _orient_ccw(tris: np.ndarray, area2: np.ndarray) -> tuple[np.ndarray, np.nda
         )
     cw = area2 < 0
     if cw.any():
-        tris = _aligned_copy(tris)
+        tris = aligned_copy(tris)
         tris[cw, 1], tris[cw, 2] = tris[cw, 2].copy(), tris[cw, 1].copy()
     return tris, cw
 
@@ -289,7 +285,7 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
             f"triangles {h1 // 3} and {h2 // 3} share edge "
             f"({a[h1]}, {b[h1]}) in the same direction: they overlap"
         )
-    twins = _aligned_empty(nh, np.int32)
+    twins = aligned_empty(nh, np.int32)
     twins.fill(nh)
 
     def link(lo, hi):  # the pairs starting at sorted positions lo..hi-1 (disjoint: threads write apart)
@@ -300,7 +296,7 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
 
     # in two halves, two threads: from_arrays runs this beside its corner scan and joins in here
     mid = same.size // 2
-    side_by_side([lambda: link(0, mid), lambda: link(mid, same.size)], threaded=nh >= 3 * _THREADED_TWINS_MIN)
+    side_by_side([lambda: link(0, mid), lambda: link(mid, same.size)], threads_pay_off(nh // 3, "twins"))
     return twins
 
 
@@ -346,7 +342,7 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
     if not (found | ~inner).all() or not (tw.take(tw) == h).all():
         _explain_bad_neighbors(tris, nbh, inner, tw, h)
     tw[~inner] = nh
-    return _aligned_copy(tw)
+    return aligned_copy(tw)
 
 
 def _explain_bad_neighbors(tris, nbh, inner, tw, h) -> None:
@@ -593,8 +589,8 @@ class Triangulation:
         # twins in a second thread beside the corner scan, for the triangles as
         # given: right unless some are clockwise (none in Triangle's output, a
         # sample tells Qhull's apart)
-        threaded = T >= _THREADED_TWINS_MIN and bool((_signed_double_areas(geo, tris[:1024]) > 0).all())
-        guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threaded=threaded)
+        ccw_guess = bool((_signed_double_areas(geo, tris[:1024]) > 0).all())
+        guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threads_pay_off(T if ccw_guess else 0, "twins"))
         try:
             area2, crossings = corner_scan(tris)
             tris, flipped = _orient_ccw(tris, area2)
@@ -672,16 +668,16 @@ class Triangulation:
         if num_triangles < T or nV < V:
             raise ValueError("cannot pad to a smaller size")
         nh_new = 3 * num_triangles
-        tw = _padded(self.twins, nh_new, nh_new)
+        tw = padded(self.twins, nh_new, nh_new)
         head = tw[: 3 * T]
         np.putmask(head, head == 3 * T, nh_new)  # the boundary sentinel moves to 3 * num_triangles
         points = np.asarray(self.points)
         return Triangulation(
-            _padded(points, nV, points[0]),
-            _padded(self.triangles, num_triangles, 0),
+            padded(points, nV, points[0]),
+            padded(self.triangles, num_triangles, 0),
             tw,
-            _padded(self.valid, num_triangles, False),
-            _padded(self.constrained, nh_new, False),
+            padded(self.valid, num_triangles, False),
+            padded(self.constrained, nh_new, False),
         )
 
     def with_constraints(self, segments) -> "Triangulation":
@@ -795,41 +791,6 @@ def _spread_bits16(v: np.ndarray) -> np.ndarray:
     v = (v | (v << 4)) & 0x0F0F0F0F
     v = (v | (v << 2)) & 0x33333333
     return (v | (v << 1)) & 0x55555555
-
-
-def _aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:
-    """An uninitialised array whose data starts on an `align`-byte boundary (host).
-
-    NumPy aligns large buffers to 16 bytes only; `jnp.asarray` of a 30 MB
-    int32 array takes ~19 ms from such a buffer and ~5 ms from a 64-byte
-    aligned one (XLA:CPU copies it faster).
-    """
-    dtype = np.dtype(dtype)
-    shape = (shape,) if np.isscalar(shape) else tuple(shape)
-    size = int(np.prod(shape)) * dtype.itemsize
-    raw = np.empty(size + align, dtype=np.uint8)
-    start = -raw.ctypes.data % align
-    return raw[start : start + size].view(dtype).reshape(shape)
-
-
-def _aligned_copy(a: np.ndarray, dtype=None) -> np.ndarray:
-    """A copy of `a` (cast to `dtype`) in a 64-byte aligned buffer (see `_aligned_empty`)."""
-    out = _aligned_empty(a.shape, a.dtype if dtype is None else dtype)
-    np.copyto(out, a, casting="unsafe")
-    return out
-
-
-def _padded(a, n: int, fill) -> np.ndarray:
-    """`a` extended along axis 0 to `n` rows of `fill`, in a 64-byte aligned buffer.
-
-    Filled in place (one write per element; concatenations cost 2x at 1e6),
-    aligned because `jnp.asarray` copies such buffers ~4x faster on CPU.
-    """
-    a = np.asarray(a)
-    out = _aligned_empty((n,) + a.shape[1:], a.dtype)
-    out[: a.shape[0]] = a
-    out[a.shape[0] :] = fill
-    return out
 
 
 def bucket_size(n: int, minimum: int = 64) -> int:

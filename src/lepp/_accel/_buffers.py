@@ -1,0 +1,47 @@
+"""64-byte aligned host buffers.
+
+NumPy aligns large buffers to 16 bytes only; `jnp.asarray` copies a 64-byte
+aligned buffer to an XLA:CPU device array several times faster
+(docs/performance.md). The triangulation's arrays are allocated here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["aligned_empty", "aligned_copy", "padded"]
+
+
+def aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:
+    """An uninitialised array whose data starts on an `align`-byte boundary (host).
+
+    NumPy aligns large buffers to 16 bytes only; `jnp.asarray` of a 30 MB
+    int32 array takes ~19 ms from such a buffer and ~5 ms from a 64-byte
+    aligned one (XLA:CPU copies it faster).
+    """
+    dtype = np.dtype(dtype)
+    shape = (shape,) if np.isscalar(shape) else tuple(shape)
+    size = int(np.prod(shape)) * dtype.itemsize
+    raw = np.empty(size + align, dtype=np.uint8)
+    start = -raw.ctypes.data % align
+    return raw[start : start + size].view(dtype).reshape(shape)
+
+
+def aligned_copy(a: np.ndarray, dtype=None) -> np.ndarray:
+    """A copy of `a` (cast to `dtype`) in a 64-byte aligned buffer (see `aligned_empty`)."""
+    out = aligned_empty(a.shape, a.dtype if dtype is None else dtype)
+    np.copyto(out, a, casting="unsafe")
+    return out
+
+
+def padded(a, n: int, fill) -> np.ndarray:
+    """`a` extended along axis 0 to `n` rows of `fill`, in a 64-byte aligned buffer.
+
+    Filled in place (one write per element; concatenations cost 2x at 1e6),
+    aligned because `jnp.asarray` copies such buffers ~4x faster on CPU.
+    """
+    a = np.asarray(a)
+    out = aligned_empty((n,) + a.shape[1:], a.dtype)
+    out[: a.shape[0]] = a
+    out[a.shape[0] :] = fill
+    return out
