@@ -17,6 +17,7 @@ import argparse
 import os
 import tempfile
 
+from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
 
 
@@ -46,7 +47,7 @@ def add_mesh_input_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mesh", metavar="MESH",
                    help="a polygon mesh (.off, .vtu, .vtk, any meshio format) or an input to mesh: "
                         ".poly domain, points (.npy, text 'x y' lines, .node) or Triangle .node/.ele files")
-    p.add_argument("--repair", choices=("max-area", "middle", "none"), default="max-area",
+    p.add_argument("--repair", choices=REPAIR_NAMES, default="max-area",
                    help="barrier-edge repair when MESH is meshed here (default max-area)")
     add_domain_arguments(p)
 

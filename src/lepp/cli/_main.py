@@ -52,6 +52,7 @@ import threading
 import time
 from typing import Callable, Iterator
 
+from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
 
 __all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments", "check_input", "load_input",
@@ -281,7 +282,7 @@ def _mesh_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.off",
                    help="polygon mesh: .off, or .vtu/.vtk/... (meshio, with per-polygon cell data)")
     p.add_argument("--stats", metavar="STATS.json", help="also write counts and per-phase times (JSON)")
-    p.add_argument("--repair", choices=("max-area", "middle", "none"), default="max-area",
+    p.add_argument("--repair", choices=REPAIR_NAMES, default="max-area",
                    help="barrier-edge repair criterion (default max-area, the paper's)")
     add_domain_arguments(p)
 

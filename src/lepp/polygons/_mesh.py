@@ -14,14 +14,14 @@ import numpy as np
 
 from ._boundary import tree_walk
 from ._csr import shoelace_areas
-from ..errors import MeshError, raise_on_error
+from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import per_half_edge
 from ..analysis import decide_longest
 from ..triangulation import normalization_exponent, scaled
 from ..kernels import edge_labels, is_frontier
 from ..kernels import find_regions
 from .._accel import Beside, threads_pay_off
-from ._repair import (Criterion, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
+from ._repair import (Criterion, Repair, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
                       tips_at, vertex_runs)
 from ._trees import cut_links, tree_links
 from ..triangulation import Triangulation, fine_bucket_size
@@ -144,8 +144,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     **Returns:** a `PolygonMesh`. Not jittable (it runs jitted stages and a
     host repair step).
     """
-    if repair not in ("max-area", "middle", "none"):
-        raise ValueError(f"unknown repair criterion {repair!r}; use 'max-area', 'middle' or 'none'")
+    repair = Repair.parse(repair)
     times = {}
     t0 = time.perf_counter()
     tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
@@ -197,8 +196,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     cut_links(links, twins_np, longest_np, rr.cut_half_edges)
     roots = np.flatnonzero(valid_np & (parent_np == np.arange(parent_np.shape[0])))
     offsets, wv, wh, poly, ok = tree_walk(links, tris_np, longest_np, twins_np, final, roots, valid_np)
-    if not ok:
-        raise MeshError("boundary walk: the triangle trees do not cover every triangle once (corrupt triangulation?)")
+    raise_on_error(0 if ok else ErrorCode.BROKEN_TREES, "boundary walk", MeshError)
     P = roots.size
     times["boundary"] = time.perf_counter() - t0
 
@@ -214,7 +212,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         frontier=final[: 3 * T_user],
         tips=rr.tips,
         tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32),
-        repair=repair,
+        repair=repair.value,
         num_regions=int(reg.num_regions),
         triangulation=user_tri,
         timings=times,

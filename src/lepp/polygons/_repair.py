@@ -34,6 +34,7 @@ triangles that must not share a polygon:
 from __future__ import annotations
 
 import dataclasses
+import enum
 from typing import Literal
 
 import jax
@@ -49,11 +50,35 @@ from ._trees import subtree_sums, tree_levels, tree_links
 from ..triangulation import double_areas
 
 
-__all__ = ["RepairResult", "find_tips", "repair_barriers", "separate_remaining", "mark_cuts", "find_pinches",
+__all__ = ["Repair", "REPAIR_NAMES", "Criterion", "RepairResult", "find_tips", "repair_barriers", "separate_remaining", "mark_cuts", "find_pinches",
            "find_barriers", "separate", "tree_roots", "subtree_areas", "subtree_areas_of_trees",
            "repair_candidates", "vertex_runs", "tips_at", "pinch_candidates"]
 
-Criterion = Literal["max-area", "middle", "none"]
+class Repair(str, enum.Enum):
+    """The repair criterion (module docs); compares equal to its string value.
+
+    - `MAX_AREA` (`"max-area"`): the paper's maximum-area criterion, the default;
+    - `MIDDLE` (`"middle"`): the middle internal edge at each tip (Polylla's C++);
+    - `NONE` (`"none"`): find the tips, cut nothing (polygons may be non-simple).
+    """
+
+    MAX_AREA = "max-area"
+    MIDDLE = "middle"
+    NONE = "none"
+
+    @classmethod
+    def parse(cls, value) -> "Repair":
+        """`value` (a `Repair` or its string) as a `Repair`; `ValueError` naming the choices otherwise."""
+        try:
+            return cls(value)
+        except ValueError:
+            raise ValueError(f"unknown repair criterion {value!r}; use {', '.join(repr(r.value) for r in cls)}") from None
+
+
+#: The names the command line and the functions accept.
+REPAIR_NAMES = tuple(r.value for r in Repair)
+
+Criterion = Repair | Literal["max-area", "middle", "none"]
 
 
 @jax.jit
@@ -376,8 +401,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     `links` `(T, 4)` and `longest` `(T,)` (`lepp.polygons._trees.tree_links` on this
     `frontier`, `longest_edges`) if already known.
     """
-    if criterion not in ("max-area", "middle", "none"):
-        raise ValueError(f"unknown repair criterion {criterion!r}; use 'max-area', 'middle' or 'none'")
+    criterion = Repair.parse(criterion)
     parent = np.array(parent, dtype=np.int64)  # a copy: the cuts write to it
     tips, barrier = found if found is not None else find_tips(points, triangles, twins,
                                                                frontier & np.repeat(valid, 3))

@@ -42,7 +42,7 @@ import jax
 import numpy as np
 
 from ..polygons import PolygonMesh, mesh as build_mesh
-from ..polygons import polygon_rings
+from ..polygons import REPAIR_NAMES, polygon_rings
 from ..triangulation import Triangulation, bucket_size
 from ._voronoi import voronoi_cells
 
@@ -541,7 +541,7 @@ def add_stats_arguments(parser, quiet: bool = True) -> None:
     parser.add_argument("--seeds", type=int, default=5, help="random seeds 0..SEEDS-1 per size (default 5)")
     parser.add_argument("--seeds-at", action="append", metavar="SIZE=SEEDS",
                         help="fewer or more seeds at one size, e.g. --seeds-at 1e6=2 (repeatable)")
-    parser.add_argument("--repair", default="max-area", choices=["max-area", "middle", "none"],
+    parser.add_argument("--repair", default="max-area", choices=REPAIR_NAMES,
                         help="repair criterion (default max-area, the paper's)")
     parser.add_argument("--voronoi", default="hull", choices=["hull", "square", "none"],
                         help="clip the Voronoi diagram of the same points to the hull or the unit square, "
