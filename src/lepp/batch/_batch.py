@@ -1,6 +1,6 @@
 """Many triangulations at once: a padded stack under `vmap`, or a disjoint union.
 
-Two layouts (DESIGN.md, Batching):
+Two layouts (docs/jax.md, "Batches"):
 
 - `TriangulationBatch`, the **padded stack**: every item padded to common
   bucket sizes `(T, V)` and stacked along a leading batch axis `B`, with the

@@ -26,7 +26,7 @@ __all__ = ["per_half_edge", "fan_starts"]
 def per_half_edge(x: jax.Array) -> jax.Array:
     """`(T,)` per-triangle values -> `(3T,)`, each triangle's value on its three half-edges. Jittable.
 
-    A broadcast (`jnp.repeat` lowers to a gather, ~10x slower on XLA:CPU).
+    A broadcast: `jnp.repeat` lowers to a gather, slower on XLA:CPU (docs/performance.md).
     """
     T = x.shape[0]
     return jnp.broadcast_to(x[:, None], (T, 3)).reshape(3 * T)

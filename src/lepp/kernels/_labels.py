@@ -67,7 +67,7 @@ def longest_edges(points: jax.Array, triangles: jax.Array) -> jax.Array:
     **Returns:** `(T,)` int32: `j` such that half-edge `3t + j` is the longest
     edge of triangle `t`. Ties broken by vertex ids (module docs). Jittable;
     called outside jit it runs two jitted stages, the squared lengths and
-    the comparison: 2.5x faster on XLA:CPU than one jit, which materialises
+    the comparison: faster on XLA:CPU than one jit, which materialises
     the gathered coordinates and their rotations as five `(T, 3)` arrays
     (docs/performance.md).
     """
@@ -104,8 +104,8 @@ def longest_from_lengths2(lengths2: jax.Array, triangles: jax.Array) -> jax.Arra
 def longest_mask(longest: jax.Array) -> jax.Array:
     """`(3T,)` bool: half-edge `h` is its triangle's longest edge. Jittable.
 
-    A broadcast compare (`jnp.repeat` with `total_repeat_length` lowers to a
-    gather and is ~20x slower on XLA:CPU).
+    A broadcast compare: `jnp.repeat` with `total_repeat_length` lowers to a
+    gather, slower on XLA:CPU (docs/performance.md).
     """
     T = longest.shape[0]
     return (jnp.arange(3, dtype=jnp.int32)[None, :] == longest[:, None]).reshape(3 * T)

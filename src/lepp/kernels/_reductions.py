@@ -52,7 +52,7 @@ class RegionReductions:
 
 def triangle_areas(points: jax.Array, triangles: jax.Array) -> jax.Array:
     """Signed area of every triangle, `(T,)` float (positive for CCW). Jittable, differentiable."""
-    # x and y gathered separately, as (T, 3) blocks: ~2x faster than points[triangles[:, j]]
+    # x and y gathered separately, as (T, 3) blocks: faster than points[triangles[:, j]] on XLA:CPU
     x = points[:, 0][triangles]
     y = points[:, 1][triangles]
     return 0.5 * ((x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (y[:, 1] - y[:, 0]) * (x[:, 2] - x[:, 0]))
@@ -172,7 +172,8 @@ def _corner_runs(triangles, twins, region):
 def per_vertex_sums(points, triangles, code):
     """Per vertex, `2 * runs + (1 if on the boundary)`, `(V,)` int32.
 
-    Its own jit: fused with `_corner_runs`, the scatter is ~1.5x slower on XLA:CPU.
+    Its own jit: fused with `_corner_runs`, the scatter is slower on XLA:CPU
+    (docs/performance.md).
     """
     return jax.ops.segment_sum(code, triangles.reshape(code.shape[0]), num_segments=points.shape[0])
 
@@ -202,7 +203,7 @@ def _candidate_half_edges(listed, candidate):
     """The candidate half-edges of the listed triangles, `(cap,)` int32 (in range), and how many.
 
     Up to 3 per listed triangle, compacted once more so that the hash rounds
-    run on `cap` entries, not `3 cap` (2x faster at 1e6 points).
+    run on `cap` entries, not `3 cap` (docs/performance.md).
     """
     nh = candidate.shape[0]
     cap = listed.shape[0]

@@ -47,7 +47,7 @@ def region_parents(longest: jax.Array, twins: jax.Array) -> jax.Array:
 
     **Returns:** `(T,)` int32; a root (terminal pair's smaller triangle, or a
     triangle whose longest edge is on the boundary) is its own parent.
-    Jittable; called outside jit it runs two jitted stages (2.7x faster on
+    Jittable; called outside jit it runs two jitted stages (faster on
     XLA:CPU than one jit, where the pair test re-reads the gathered
     neighbours inside one loop; docs/performance.md).
     """
@@ -79,7 +79,7 @@ def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regi
     **Returns:** `Regions`. Jittable; `num_regions` is a traced scalar, so
     per-region arrays elsewhere use the static capacity `T`. Called outside
     jit it runs three separately jitted stages (parents, pointer jumping,
-    compact ids): 1.4x faster on XLA:CPU than one jit (docs/performance.md).
+    compact ids): faster on XLA:CPU than one jit (docs/performance.md).
     """
     parent = region_parents(longest, twins)
     root, error = _roots(parent)

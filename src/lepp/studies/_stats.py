@@ -13,7 +13,7 @@ Columns (paper, Table 1, plus what it lacks):
 | `max_tips` | most tips in one terminal-edge region (one non-simple polygon) |
 | `max_tips_interior` | the same over regions with no edge on the domain boundary |
 | `convex_fraction`, `nonconvex_fraction` | share of polygons that are (non-)convex |
-| `triangles_per_site`, `regions_per_triangle`, `tips_per_site` | the ratios DESIGN.md tracks |
+| `triangles_per_site`, `regions_per_triangle`, `tips_per_site` | ratios compared with the paper (docs/results.md) |
 | `voronoi_cells`, `voronoi_edges_per_cell`, `cells_per_polygon` | the clipped Voronoi diagram of the same points (`lepp.voronoi_cells`) |
 
 Many small meshes go through the batched path: consecutive items are laid
