@@ -26,13 +26,13 @@ import os
 
 import numpy as np
 
-from ..polygons import shoelace_areas
+from ..polygons import CSRPolygons, shoelace_areas
 
 __all__ = ["Polygons", "read_triangulation", "read_polygons", "write_mesh", "polygon_cell_data", "load_mesh"]
 
 
 @dataclasses.dataclass(frozen=True)
-class Polygons:
+class Polygons(CSRPolygons):
     """A polygon mesh read from a file (NumPy arrays, host).
 
     - `points`: `(V, 2)` float64.
@@ -45,20 +45,6 @@ class Polygons:
     offsets: np.ndarray
     vertices: np.ndarray
     cell_data: dict = dataclasses.field(default_factory=dict)
-
-    @property
-    def num_polygons(self) -> int:
-        return int(self.offsets.shape[0] - 1)
-
-    def __len__(self) -> int:
-        return self.num_polygons
-
-    def polygon(self, i: int) -> np.ndarray:
-        return self.vertices[self.offsets[i] : self.offsets[i + 1]]
-
-    def areas(self) -> np.ndarray:
-        """Shoelace area of every polygon, `(P,)` float64, relative to its first vertex (`PolygonMesh.areas`)."""
-        return shoelace_areas(self.points, self.offsets, self.vertices)
 
 
 def _meshio():

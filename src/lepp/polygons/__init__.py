@@ -7,7 +7,7 @@ bottom in `lepp/polygons/_mesh.py`.
 """
 
 from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, rank_walks, tree_walk, walk_successors
-from ._csr import polygon_rings, ranks, shoelace_areas
+from ._csr import CSRPolygons, polygon_rings, ranks, shoelace_areas
 from ._mesh import PolygonMesh, mesh
 from ._repair import REPAIR_NAMES, Criterion, Repair, RepairResult, find_tips, repair_barriers
 from ._trees import cut_links, subtree_sums, tree_levels, tree_links
@@ -31,6 +31,7 @@ __all__ = [
     "rank_walks",
     "PolygonWalk",
     "MULTIPLE_CYCLES",
+    "CSRPolygons",
     "polygon_rings",
     "ranks",
     "shoelace_areas",

@@ -12,7 +12,47 @@ import numpy as np
 
 from ..triangulation import scaled
 
-__all__ = ["polygon_rings", "ranks", "shoelace_areas"]
+__all__ = ["CSRPolygons", "polygon_rings", "ranks", "shoelace_areas"]
+
+
+class CSRPolygons:
+    """What every CSR polygon list offers: `PolygonMesh`, polygons read from a file, Voronoi cells.
+
+    A mixin over three attributes: `points` `(V, 2)` float, `offsets`
+    `(P + 1,)` int64 and `vertices` `(N,)` int; polygon `i` is
+    `vertices[offsets[i]:offsets[i + 1]]`, counter-clockwise.
+    """
+
+    points: np.ndarray
+    offsets: np.ndarray
+    vertices: np.ndarray
+
+    @property
+    def num_polygons(self) -> int:
+        return int(self.offsets.shape[0] - 1)
+
+    @property
+    def sizes(self) -> np.ndarray:
+        """Number of vertices (= edges) of every polygon, `(P,)` int64."""
+        return np.diff(self.offsets)
+
+    def polygon(self, i: int) -> np.ndarray:
+        """Vertex ids of polygon `i`, counter-clockwise."""
+        return self.vertices[self.offsets[i] : self.offsets[i + 1]]
+
+    def __iter__(self):
+        for i in range(self.num_polygons):
+            yield self.polygon(i)
+
+    def __len__(self) -> int:
+        return self.num_polygons
+
+    def areas(self) -> np.ndarray:
+        """Shoelace area of every polygon, `(P,)` float64 (`shoelace_areas`: relative to each
+        polygon's first vertex, so it keeps its digits far from the origin)."""
+        if not np.asarray(self.vertices).size:
+            return np.zeros(self.num_polygons)
+        return shoelace_areas(self.points, self.offsets, self.vertices)
 
 
 def polygon_rings(offsets: np.ndarray, which: np.ndarray | None = None):

@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Iterator
 
 import jax
 import numpy as np
 
 from ._boundary import tree_walk
-from ._csr import shoelace_areas
+from ._csr import CSRPolygons
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import per_half_edge
 from ..analysis import decide_longest
@@ -30,7 +29,7 @@ __all__ = ["PolygonMesh", "mesh"]
 
 
 @dataclasses.dataclass(frozen=True)
-class PolygonMesh:
+class PolygonMesh(CSRPolygons):
     """A polygon mesh made of terminal-edge regions (NumPy arrays).
 
     - `points`: `(V, 2)` float, the triangulation's vertices (input order).
@@ -73,36 +72,8 @@ class PolygonMesh:
     timings: dict = dataclasses.field(default_factory=dict, compare=False)
 
     @property
-    def num_polygons(self) -> int:
-        return int(self.offsets.shape[0] - 1)
-
-    @property
     def num_tips(self) -> int:
         return int(self.tips.shape[0])
-
-    @property
-    def sizes(self) -> np.ndarray:
-        """Number of vertices (= edges) of every polygon, `(P,)` int64."""
-        return np.diff(self.offsets)
-
-    def polygon(self, i: int) -> np.ndarray:
-        """Vertex ids of polygon `i`, counter-clockwise."""
-        return self.vertices[self.offsets[i] : self.offsets[i + 1]]
-
-    def __iter__(self) -> Iterator[np.ndarray]:
-        for i in range(self.num_polygons):
-            yield self.polygon(i)
-
-    def __len__(self) -> int:
-        return self.num_polygons
-
-    def areas(self) -> np.ndarray:
-        """Shoelace area of every polygon from its vertex list, `(P,)` float64.
-
-        Computed relative to each polygon's first vertex (float32 points are
-        widened exactly), so it keeps its digits far from the origin.
-        """
-        return shoelace_areas(self.points, self.offsets, self.vertices)
 
     def counts(self) -> dict:
         """The mesh's headline numbers (the paper's Table 1 columns)."""

@@ -24,7 +24,7 @@ import dataclasses
 
 import numpy as np
 
-from ..polygons import ranks, shoelace_areas
+from ..polygons import CSRPolygons, ranks, shoelace_areas
 
 __all__ = ["VoronoiCells", "voronoi_cells", "unit_square"]
 
@@ -35,7 +35,7 @@ def unit_square() -> np.ndarray:
 
 
 @dataclasses.dataclass(frozen=True)
-class VoronoiCells:
+class VoronoiCells(CSRPolygons):
     """Voronoi cells of `n` sites clipped to a convex domain (NumPy arrays).
 
     Laid out like a polygon mesh, so `lepp.plot_mesh` and the polygon
@@ -65,23 +65,11 @@ class VoronoiCells:
 
     @property
     def num_cells(self) -> int:
-        return int(self.offsets.shape[0] - 1)
-
-    @property
-    def sizes(self) -> np.ndarray:
-        """Number of edges (= corners) of every cell, `(n,)` int64."""
-        return np.diff(self.offsets)
+        return self.num_polygons
 
     def cell(self, i: int) -> np.ndarray:
         """Corner coordinates `(k, 2)` of cell `i`, counter-clockwise."""
-        return self.points[self.vertices[self.offsets[i] : self.offsets[i + 1]]]
-
-    def areas(self) -> np.ndarray:
-        """Shoelace area of every cell, `(n,)` float64."""
-        return _shoelace(self.points[self.vertices], self.offsets)
-
-    def __len__(self) -> int:
-        return self.num_cells
+        return self.points[self.polygon(i)]
 
 
 def _shoelace(xy: np.ndarray, offsets: np.ndarray) -> np.ndarray:
