@@ -22,7 +22,7 @@ import lepp
 import reference as ref
 import strategies as sts
 import triangulations as tg
-from test_repair import check_tip_choices, region_state_of
+from repair_checks import check_tip_choices, region_state_of
 
 SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 REPAIRS = ("max-area", "middle", "none")

@@ -84,7 +84,7 @@ SCRIPT = textwrap.dedent(
 )
 
 
-TESTS_DIR = os.path.dirname(os.path.abspath(__file__))
+TESTS_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # tests/: the shared helpers
 
 
 def two_device_env() -> dict:

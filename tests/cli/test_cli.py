@@ -336,7 +336,7 @@ def test_background_read_header_and_fallback(tmp_path, points):
 def test_demo(tmp_path, capsys):
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("demo", Path(__file__).parents[1] / "examples" / "demo.py")
+    spec = importlib.util.spec_from_file_location("demo", Path(__file__).parents[2] / "examples" / "demo.py")
     demo = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(demo)
     m = demo.main(n=N, seed=5, out=str(tmp_path / "out"))

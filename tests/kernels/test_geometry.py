@@ -272,7 +272,7 @@ def test_example_pipeline_runs(tmp_path):
     import subprocess
     import sys
 
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # tests/kernels/ -> repo
     out = tmp_path / "pipeline.png"
     proc = subprocess.run([sys.executable, os.path.join(root, "examples", "jax_pipeline.py"), "--points", "60",
                            "--outer", "2", "--inner", "4", "--out", str(out)],

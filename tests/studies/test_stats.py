@@ -309,7 +309,7 @@ def test_figure7_example_writes_a_png(tmp_path):
     import os
 
     pytest.importorskip("matplotlib")
-    path = os.path.join(os.path.dirname(__file__), "..", "examples", "figure7.py")
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "figure7.py")
     spec = importlib.util.spec_from_file_location("figure7", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
