@@ -15,9 +15,8 @@ __all__ = ["aligned_empty", "aligned_copy", "padded"]
 def aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:
     """An uninitialised array whose data starts on an `align`-byte boundary (host).
 
-    NumPy aligns large buffers to 16 bytes only; `jnp.asarray` of a 30 MB
-    int32 array takes ~19 ms from such a buffer and ~5 ms from a 64-byte
-    aligned one (XLA:CPU copies it faster).
+    NumPy aligns large buffers to 16 bytes only; `jnp.asarray` copies a
+    64-byte aligned one to an XLA:CPU device array faster (docs/performance.md).
     """
     dtype = np.dtype(dtype)
     shape = (shape,) if np.isscalar(shape) else tuple(shape)
@@ -37,8 +36,8 @@ def aligned_copy(a: np.ndarray, dtype=None) -> np.ndarray:
 def padded(a, n: int, fill) -> np.ndarray:
     """`a` extended along axis 0 to `n` rows of `fill`, in a 64-byte aligned buffer.
 
-    Filled in place (one write per element; concatenations cost 2x at 1e6),
-    aligned because `jnp.asarray` copies such buffers ~4x faster on CPU.
+    Filled in place (one write per element, where a concatenation writes
+    twice), aligned for `jnp.asarray` (see `aligned_empty`).
     """
     a = np.asarray(a)
     out = aligned_empty((n,) + a.shape[1:], a.dtype)

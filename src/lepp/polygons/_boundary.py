@@ -182,7 +182,7 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     it is frontier, else (a terminal pair) with the first half-edge of
     `seq(r)`, which is the fan start of `next(L)`, the half-edge the walk
     would take after `L`. (`polygon_walk` starts every cycle at its smallest
-    half-edge id instead; rotating to it cost ~45 ms of ~200 at 1e6 points.)
+    half-edge id instead; rotating to it is an extra pass, docs/performance.md.)
 
     **Arguments:** NumPy `links` `(T, 4)` int32 from `lepp.polygons._trees.tree_links`
     (cuts applied with `cut_links`), `triangles` `(T, 3)`, `longest` `(T,)`,

@@ -102,7 +102,7 @@ def frontier_out_edges(points: jax.Array, triangles: jax.Array, frontier: jax.Ar
 def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
     """Barrier-edge tips and the barrier half-edge leaving each.
 
-    A tip is a vertex with exactly one incident frontier edge (DESIGN.md).
+    A tip is a vertex with exactly one incident frontier edge (docs/algorithm.md).
     Every interior frontier edge leaves each of its endpoints once as a
     half-edge, so a tip has exactly one frontier out-half-edge, and it is not
     a boundary half-edge (a boundary vertex has at least two frontier edges;

@@ -126,7 +126,7 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
 def _corner_coordinates(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, ...]:
     """`(xa, xb, xc, ya, yb, yc)`: the corners' coordinates, six `(T,)` float64 arrays (host).
 
-    x and y are gathered apart with `take` (~4x faster than `pts[tris]`),
+    x and y are gathered apart with `take` (faster than `pts[tris]`, docs/performance.md),
     without bounds checks (`mode="clip"`: the indices were checked).
     """
     x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
@@ -232,7 +232,7 @@ def _sorted_edge_pairs(a: np.ndarray, b: np.ndarray, num_points: int):
 
     When key, direction bit and half-edge id fit together in 64 bits (V up to
     about 1.4e6 at T = 2V), they are packed into one uint64 and sorted with
-    `np.sort`, which NumPy vectorises (AVX-512/AVX2 where present): ~5x faster
+    `np.sort`, which NumPy vectorises (AVX-512/AVX2 where present): much faster
     than `argsort`. Neighbours are then compared by one XOR of the packed
     words: below `2^hb` the key and direction agree, below `2^(hb+1)` the key.
     """
@@ -240,7 +240,7 @@ def _sorted_edge_pairs(a: np.ndarray, b: np.ndarray, num_points: int):
     hb = max(int(nh - 1).bit_length(), 1)
     if (num_points * num_points - 1).bit_length() + 1 + hb > 64:  # argsort fallback
         key = np.minimum(a, b).astype(np.int64) * num_points + np.maximum(a, b)
-        order = np.argsort(key)  # introsort: 2x faster than stable, adjacency is all we need
+        order = np.argsort(key)  # unstable (introsort) is faster than stable; adjacency is all we need
         key, forward = key[order], (a < b)[order]
         same = key[1:] == key[:-1]
         return order, same, same & (forward[1:] == forward[:-1])
@@ -561,8 +561,8 @@ class Triangulation:
           an edge (winding fans, crossing boundaries); costs one pass over the
           corners. `from_points` turns it off: Delaunay output is embedded.
         - `reorder`: renumber the triangles along a Z-order curve
-          (`morton_permutation`); the kernels run up to 2x faster at 1e6
-          triangles given in random order. Points keep their order.
+          (`morton_permutation`), which speeds the kernels up on triangles
+          given in random order (docs/performance.md). Points keep their order.
 
         Raises `ValueError` for non-finite coordinates, fewer than 3 points,
         indices out of range, repeated or collinear triangle vertices, an edge
@@ -701,7 +701,7 @@ class Triangulation:
         """`(points, triangles, twins, region_twins, valid)` as JAX arrays, for the kernels.
 
         When nothing is constrained, `region_twins` is the twins array itself
-        and crosses to the device once (a 3T int32 transfer is ~14 ms at 1e6).
+        and crosses to the device once instead of twice (docs/performance.md).
         """
         import jax.numpy as jnp
 
