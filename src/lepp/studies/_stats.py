@@ -246,8 +246,8 @@ def table_rows(tris: Sequence[Triangulation], repair: str = "max-area", *,
     - `max_union_triangles`: consecutive items are meshed together as one
       disjoint union of at most this many triangles (a larger item runs
       alone), padded to a power-of-two bucket so that unions of a bucket
-      share one compiled shape. The default, 2^18, measured about 30% faster
-      than 2^20 at 5 x 1e5 and 20 x 1e4 points (cache; `benchmarks/bench_stats.py`
+      share one compiled shape. The default, 2^18, keeps a union in cache
+      (faster than 2^20: docs/performance.md; `benchmarks/bench_stats.py`
       for the batched-vs-loop comparison).
     - `callback`: called with the number of items done after every union.
 

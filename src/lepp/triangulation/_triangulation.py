@@ -39,7 +39,7 @@ def as_points(points) -> np.ndarray:
         raise ValueError(f"points must be numeric, got dtype {pts.dtype}")
     if pts.shape[0] < 3:
         raise ValueError(f"need at least 3 points, got {pts.shape[0]}")
-    if not np.isfinite(pts).all():  # (all(axis=1) costs 15x more: only to explain)
+    if not np.isfinite(pts).all():  # (all(axis=1) is much slower: only to explain)
         bad = ~np.isfinite(pts).all(axis=1)
         idx = np.flatnonzero(bad)
         raise ValueError(
@@ -726,8 +726,8 @@ class Triangulation:
 
         **Returns:** `(T,)` int32 `perm`: new triangle `i` is old triangle
         `perm[i]`. Padding triangles (`valid` False) keep their order, last.
-        Two stable 16-bit radix passes on a 32-bit code; about 0.2 s at 2e6
-        triangles.
+        Two stable 16-bit radix passes on a 32-bit code (its cost:
+        docs/performance.md).
         """
         tris = np.asarray(self.triangles)
         valid = np.asarray(self.valid)
@@ -753,8 +753,8 @@ class Triangulation:
         Vertex rotation inside each triangle, the points and their order are
         kept; twins, `valid` and `constrained` follow the triangles. Use with
         `morton_permutation` to speed the kernels up on triangulations in
-        random order (1.5-2x at 1e6 points; Triangle's own order is already
-        local, see docs/performance.md).
+        random order (Triangle's own order is already local, see
+        docs/performance.md).
         """
         perm = np.asarray(perm)
         T = self.num_triangles
