@@ -79,10 +79,11 @@ def bench(n: int, repeats: int, dtype, seed: int, order: str = "triangle") -> No
     )
     out = tr.triangulate({"vertices": p64}, "n")
     Triangulation = lepp.Triangulation
-    _tri = sys.modules["lepp.triangulation._triangulation"]
+    _tri = sys.modules[Triangulation.__module__]  # wherever this source tree (--src) keeps it
+    as_points = getattr(_tri, "as_points", None) or getattr(_tri, "_as_points")
 
     def prep():
-        q = _tri._as_points(pts)
+        q = as_points(pts)
         _tri._check_point_set(q)
         return Triangulation.from_arrays(q, out["triangles"], out["neighbors"], check_overlap=False)
 

@@ -97,7 +97,7 @@ def longest_row(tri, repeats: int) -> str:
     out = f"plain kernel ({jnp.asarray(pts).dtype}) {1e3 * plain.median:.1f} ms"
     if hasattr(lepp, "longest_edges_exact"):
         from lepp.analysis import filter_frame
-from lepp.kernels import certified_longest
+        from lepp.kernels import certified_longest
 
         exact = measure(lambda: lepp.longest_edges_exact(pts, tris), repeats)
         frame, delta = filter_frame(pts)
