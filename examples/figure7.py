@@ -24,11 +24,11 @@ PALETTE = ("#a6cee3", "#b2df8a", "#fb9a99", "#fdbf6f", "#cab2d6", "#ffff99", "#d
 
 
 def face_colours(num_polygons: int, pairs, seed: int = 0) -> np.ndarray:
-    """`(P, 3)` RGB face colours, different across every pair in `pairs` (`lepp.neighbour_colouring`)."""
+    """`(P, 3)` RGB face colours, different across every pair in `pairs` (`lepp.studies.neighbour_colouring`)."""
     import matplotlib.colors
 
     pal = np.array([matplotlib.colors.to_rgb(c) for c in PALETTE])
-    col = lepp.neighbour_colouring(num_polygons, pairs, seed=seed)
+    col = lepp.studies.neighbour_colouring(num_polygons, pairs, seed=seed)
     if col.max(initial=0) >= len(pal):  # never seen on Delaunay meshes; stay correct anyway
         extra = matplotlib.colormaps["tab20"](np.linspace(0, 1, int(col.max()) + 1 - len(pal)))[:, :3]
         pal = np.concatenate([pal, extra])
@@ -83,12 +83,12 @@ def figure7(out: str = "figure7.png", n: int = 1000, seed: int = 0, repair: str 
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    points = lepp.random_points(n, seed)
+    points = lepp.studies.random_points(n, seed)
     mesh = lepp.mesh(points, repair=repair)
     cells = lepp.voronoi_cells(points, domain)
-    mesh_rgb = face_colours(mesh.num_polygons, lepp.polygon_adjacency(mesh.offsets, mesh.vertices), seed)
+    mesh_rgb = face_colours(mesh.num_polygons, lepp.studies.polygon_adjacency(mesh.offsets, mesh.vertices), seed)
     cell_rgb = face_colours(cells.num_cells, cells.ridges, seed)
-    convex = lepp.polygon_convexity(mesh.points, mesh.offsets, mesh.vertices)
+    convex = lepp.studies.polygon_convexity(mesh.points, mesh.offsets, mesh.vertices)
 
     fig, axes = plt.subplots(1, 3, figsize=(19.5, 7.4), layout="constrained")
     a, b, c = axes

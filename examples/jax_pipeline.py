@@ -8,7 +8,7 @@ Outer steps: triangulate the points (Delaunay), label the edges and find the
 terminal-edge regions. Inner steps: with that labelling held fixed, move the
 interior points down the gradient of the squared coefficient of variation of
 the region areas, `var(area) / mean(area)^2`, computed by
-`lepp.group_areas` (differentiable with respect to the points; the region
+`lepp.kernels.group_areas` (differentiable with respect to the points; the region
 ids are constants). Then re-triangulate and re-label, and repeat. Points on
 the boundary of the unit square stay put, so the domain does not change.
 
@@ -47,14 +47,14 @@ def square_points(rng: np.random.Generator, n_interior: int, per_side: int) -> t
 def labelled(points: np.ndarray):
     """Delaunay triangulation padded to power-of-two buckets, and its regions (host)."""
     tri = lepp.Triangulation.from_points(points)
-    tri = tri.pad(lepp.bucket_size(tri.num_triangles), lepp.bucket_size(tri.num_points))
+    tri = tri.pad(lepp.triangulation.bucket_size(tri.num_triangles), lepp.triangulation.bucket_size(tri.num_points))
     return tri, lepp.analyze(tri, vertex_counts=False)
 
 
 def make_objective(num_groups: int):
     @jax.jit
     def objective(points, triangles, region, num_regions):
-        area = lepp.group_areas(points, triangles, region, num_groups=num_groups)
+        area = lepp.kernels.group_areas(points, triangles, region, num_groups=num_groups)
         used = jnp.arange(num_groups) < num_regions
         mean = jnp.sum(area) / num_regions
         var = jnp.sum(jnp.where(used, (area - mean) ** 2, 0.0)) / num_regions
@@ -68,16 +68,16 @@ def safe_update(x, upd, triangles, valid, floor):
     """Zero the update of every vertex of a triangle the step would flip or squash below
     `floor` (unless it was already thinner and does not get thinner); repeat a few times.
     Returns the update and the number of points still moving."""
-    before = lepp.triangle_areas(x, triangles)
+    before = lepp.kernels.triangle_areas(x, triangles)
 
     def hold(_, u):
-        after = lepp.triangle_areas(x + u, triangles)
+        after = lepp.kernels.triangle_areas(x + u, triangles)
         bad = valid & ((after <= 0) | ((after < floor) & (after < before)))
         held = jnp.zeros(x.shape[0], bool).at[triangles.reshape(-1)].max(jnp.repeat(bad, 3))
         return jnp.where(held[:, None], 0.0, u)
 
     upd = jax.lax.fori_loop(0, 8, hold, upd)
-    ok = jnp.all(~valid | (lepp.triangle_areas(x + upd, triangles) > 0))
+    ok = jnp.all(~valid | (lepp.kernels.triangle_areas(x + upd, triangles) > 0))
     upd = jnp.where(ok, upd, 0.0)
     return upd, jnp.sum(jnp.any(upd != 0, axis=1))
 
@@ -138,7 +138,7 @@ def draw_mesh(ax, tri, res, title):
     colours = plt.get_cmap("tab20")(np.random.default_rng(1).permutation(res.num_regions) % 20)
     ax.add_collection(mc.PolyCollection(pts[tris], facecolors=colours[region], edgecolors="none"))
     lab = np.asarray(res.labels).reshape(-1, 3)[valid]
-    fr = np.asarray(lepp.is_frontier(jnp.asarray(lab)))
+    fr = np.asarray(lepp.kernels.is_frontier(jnp.asarray(lab)))
     a, b = tris, np.roll(tris, -1, axis=1)
     ax.add_collection(mc.LineCollection(np.stack([pts[a[~fr]], pts[b[~fr]]], 1), colors="white",
                                         linewidths=0.3, alpha=0.6))

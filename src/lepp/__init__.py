@@ -22,6 +22,7 @@ are listed in docs/changelog.md.
 
 import importlib as _importlib
 
+from . import analysis, batch, errors, io, kernels, polygons, studies, triangulation  # the subpackages
 from .analysis import RegionAnalysis, analyze, longest_edges_exact
 from .errors import KernelError, MeshError
 from .io import (
