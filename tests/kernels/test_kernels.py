@@ -348,7 +348,7 @@ def test_corrupt_twins_give_error_codes_not_hangs():
     reg = jax.jit(lepp.find_regions)(longest, jnp.asarray(twins), jnp.ones(3, bool))
     assert int(reg.error) == lepp.NOT_CONVERGED
     bad = lepp.Triangulation(pts, tris, twins, np.ones(3, bool), np.zeros(9, bool))
-    with pytest.raises(lepp.KernelError, match="failed with error code"):
+    with pytest.raises(lepp.KernelError, match="vertex counting: corrupt twins"):  # exact longest edges: no cycle
         lepp.analyze(bad)
     # fans around an interior vertex with no frontier edge at all
     square = lepp.Triangulation.from_arrays(
@@ -356,4 +356,4 @@ def test_corrupt_twins_give_error_codes_not_hangs():
     )
     tw = jnp.asarray(square.twins)
     _, err = lepp.fan_starts(tw, tw >= tw.shape[0])  # only boundary edges frontier
-    assert int(err) == lepp.NOT_CONVERGED
+    assert int(err) == lepp.errors.ErrorCode.FAN_NOT_CLOSED

@@ -60,7 +60,8 @@ def analyze(tri: Triangulation, *, vertex_counts: bool = True) -> RegionAnalysis
     - `vertex_counts`: also count distinct vertices per region (one more stage).
 
     **Returns:** a `RegionAnalysis`. Not jittable (it trims to the dynamic
-    number of regions); the stages it calls are.
+    number of regions); the stages it calls are. Raises `KernelError` with
+    one message per bit of a stage's `lepp.errors.ErrorCode` (corrupt arrays).
     """
     pts, tris, twins, cut, valid_j = tri.device_arrays()
     longest = decide_longest(tri.points, tri.triangles, tris)[1]  # exactly, from float64 (lepp.analysis.longest_edges_exact)

@@ -36,7 +36,7 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 from ..analysis import RegionAnalysis
-from ..errors import KernelError
+from ..errors import KernelError, combine, describe
 from ..analysis import longest_edges_exact
 from ..kernels import edge_labels, longest_edges
 from ..kernels import (
@@ -354,7 +354,10 @@ class RegionArrays:
     - `area`, `perimeter`: `(..., T)` float, per region (capacity `T`).
     - `num_triangles`: `(..., T)` int32 per region.
     - `num_vertices`: `(..., T)` int32 per region, or `None` if not asked for.
-    - `error`: `(...)` int32, non-zero if a kernel hit its cap (corrupt input).
+    - `error`: `(...)` int32 `lepp.errors.ErrorCode` per item (per shard for
+      a union): the OR of the bits its kernels set (`find_regions`:
+      `POINTER_JUMPING_CAP`; `region_vertex_counts`: `CORRUPT_TWINS`,
+      `DUPLICATE_SEARCH_CAP`); non-zero means corrupt input.
     """
 
     longest: jax.Array
@@ -528,10 +531,6 @@ def _cut(twins, constrained):
     return jnp.where(constrained, twins.shape[0], twins).astype(twins.dtype)
 
 
-def _error(a, b):
-    return jnp.maximum(a, b)
-
-
 def _region_offsets(root, valid, triangle_offsets):
     """Regions are numbered by root triangle: the first region id of every item."""
     T = root.shape[0]
@@ -565,7 +564,7 @@ def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, metho
     nver, error = None, reg.error
     if vertex_counts:
         nver, err = run(region_vertex_counts, pts, tris, twins, labels, reg.region)
-        error = run(_error, error, err)
+        error = run(combine, error, err)
     return RegionArrays(longest, labels, reg.region, reg.root, reg.num_regions, area, perim, ntri,
                         nver, error)
 
@@ -641,9 +640,10 @@ def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stac
       union (`TriangulationUnion.from_triangulations`).
 
     **Returns:** one `RegionAnalysis` per item, in order, equal to
-    `lepp.analyze(tri)`. Raises `KernelError` naming the first item whose
-    kernels reported an error. Single process only (see docs/jax.md for
-    several hosts).
+    `lepp.analyze(tri)`. Raises `KernelError` naming the first item (for
+    `"union"`: the items of the first shard) whose kernels reported an
+    error, with one message per failure (`lepp.errors.describe`). Single
+    process only (see docs/jax.md for several hosts).
     """
     tris = _as_list(tris)
     mesh = batch_mesh(devices)
@@ -679,6 +679,6 @@ def analyze_batch(tris: Sequence[Triangulation], *, form: Literal["union", "stac
     bad = np.flatnonzero(err)
     if bad.size:
         b = int(bad[0])
-        raise KernelError(f"{where[b]}: a kernel did not converge (error code {int(err[b])}): "
-                          "corrupt triangulation?")
+        more = f" ({bad.size - 1} more with errors)" if bad.size > 1 else ""
+        raise KernelError(f"{where[b]}: {'; '.join(describe(err[b]))} (corrupt triangulation arrays?){more}")
     return out

@@ -5,8 +5,8 @@ triangle (`longest_edges`, and the certified filter `certified_longest`),
 edge labels, terminal-edge regions by pointer jumping, fans around vertices,
 per-region reductions and differentiable per-group geometry. Every function
 here is jittable; shapes are static, padding and "no neighbour" are
-positive out-of-range indices, and failures are reported as error codes
-(`lepp.errors`), never raised from traced code.
+positive out-of-range indices, and failures are reported as int32 error
+codes, ORs of `lepp.errors.ErrorCode` bits, never raised from traced code.
 """
 
 from ._fans import fan_starts, per_half_edge

@@ -17,6 +17,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from ..errors import ErrorCode, error_if
 from ..triangulation import next_half_edge, prev_half_edge
 from ._pointer_jumping import first_marked
 
@@ -40,13 +41,15 @@ def fan_starts(twins: jax.Array, frontier: jax.Array):
     Boundary half-edges always end a chain (they are frontier edges; padding
     half-edges, which are boundary too, may be left out of `frontier`).
 
-    **Returns:** `(start, error)`: `(3T,)` int32 and the int32 error code of
-    `first_marked` (non-zero if some vertex has no frontier edge at all, which
-    Lemma 2.4 rules out for valid labels). Jittable.
+    **Returns:** `(start, error)`: `(3T,)` int32 and an int32 `ErrorCode`
+    scalar: `ErrorCode.FAN_NOT_CLOSED` if pointer jumping did not reach a
+    fan start from every half-edge (some vertex has no frontier edge around
+    it at all, which Lemma 2.4 rules out for valid labels), else 0. Jittable.
     """
     nh = twins.shape[0]
     h = jnp.arange(nh, dtype=jnp.int32)
     boundary = twins >= nh
     succ = jnp.where(boundary, h, next_half_edge(twins))
     # boundary half-edges end every chain, also where `frontier` masks them out (padding)
-    return first_marked(succ.astype(jnp.int32), frontier | boundary)
+    start, err = first_marked(succ.astype(jnp.int32), frontier | boundary)
+    return start, error_if(err != 0, ErrorCode.FAN_NOT_CLOSED)

@@ -12,10 +12,12 @@ import math
 import jax
 import jax.numpy as jnp
 
+from ..errors import ErrorCode, error_if
+
 __all__ = ["first_marked", "NOT_CONVERGED"]
 
-#: Error code: the chains did not all reach a marked element within the round cap.
-NOT_CONVERGED = 1
+#: Old name of `ErrorCode.POINTER_JUMPING_CAP` (chains did not all reach a marked element within the cap).
+NOT_CONVERGED = ErrorCode.POINTER_JUMPING_CAP
 
 
 def max_rounds(n: int) -> int:
@@ -33,9 +35,11 @@ def first_marked(succ: jax.Array, marked: jax.Array, rounds: int | None = None):
     - `rounds`: static cap on doubling rounds; default `max_rounds(n)`, which
       suffices for any chain that reaches a marked element.
 
-    **Returns:** `(first, error)`: `(n,)` int32, and an int32 scalar that is
-    `NOT_CONVERGED` if some chain did not reach a marked element (a cycle of
-    unmarked elements, i.e. corrupt input), else 0. Jittable.
+    **Returns:** `(first, error)`: `(n,)` int32, and an int32 `ErrorCode`
+    scalar: `ErrorCode.POINTER_JUMPING_CAP` (old name `NOT_CONVERGED`) if
+    some chain did not reach a marked element within `rounds` (with the
+    default cap: a cycle of unmarked elements, i.e. corrupt input), else 0.
+    Jittable.
 
     Invariant: no element strictly between `i` and `ptr[i]` is marked, so
     `ptr[i] := ptr[ptr[i]]` is safe whenever `ptr[i]` is unmarked; each round
@@ -65,5 +69,4 @@ def first_marked(succ: jax.Array, marked: jax.Array, rounds: int | None = None):
     _, state, pending = jax.lax.while_loop(
         cond, body, (jnp.int32(0), state, jnp.any((state & 1) == 0))
     )
-    error = jnp.where(pending, NOT_CONVERGED, 0).astype(jnp.int32)
-    return state >> 1, error
+    return state >> 1, error_if(pending, ErrorCode.POINTER_JUMPING_CAP)

@@ -13,12 +13,12 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
+from ..errors import ErrorCode, combine, error_if
 from ._fans import per_half_edge
 from ._labels import half_edge_lengths2, is_frontier
-from ._pointer_jumping import NOT_CONVERGED
 
-#: Error code of `region_vertex_counts`: `twins[twins[h]] != h` for some half-edge.
-CORRUPT_TWINS = 2
+#: Old name of `ErrorCode.CORRUPT_TWINS` (`region_vertex_counts`: `twins[twins[h]] != h` for some half-edge).
+CORRUPT_TWINS = ErrorCode.CORRUPT_TWINS
 
 __all__ = [
     "RegionReductions",
@@ -40,7 +40,8 @@ class RegionReductions:
       edge, walked on both sides, counts twice).
     - `num_triangles`: int32.
     - `num_vertices`: int32, distinct vertices of the region.
-    - `error`: int32 scalar, non-zero if a fan kernel hit its cap.
+    - `error`: int32 `ErrorCode` scalar, 0 unless a kernel reported corrupt
+      input (`region_vertex_counts`: `CORRUPT_TWINS`, `DUPLICATE_SEARCH_CAP`).
     """
 
     area: jax.Array
@@ -99,9 +100,11 @@ def region_vertex_counts(points, triangles, twins, labels, region):
     edges *not* cut); `labels` `(3T,)` int8; `region` `(T,)` int32 (padding `T`).
 
     **Returns:** `(counts, error)`, `counts` `(T,)` int32 (capacity, slots
-    `>= num_regions` zero) and `error`: `CORRUPT_TWINS` if `twins` is not an
-    involution, `NOT_CONVERGED` if the duplicate search did not finish (it
-    cannot, for consistent arrays), else 0. Jittable. Called outside jit it
+    `>= num_regions` zero) and `error`, an int32 `ErrorCode` scalar: the OR
+    of `ErrorCode.CORRUPT_TWINS` if `twins` is not an involution and
+    `ErrorCode.DUPLICATE_SEARCH_CAP` if the duplicate search did not settle
+    every pair within its rounds (a safeguard: every round settles one), else
+    0. Jittable. Called outside jit it
     runs six separately jitted stages (faster on XLA:CPU than one jit, see
     docs/performance.md) and compiles the fallback for overflowing candidate
     buffers only if it is needed; traced, it picks the branch with `lax.cond`.
@@ -131,7 +134,7 @@ def region_vertex_counts(points, triangles, twins, labels, region):
         counts, error = _remove_listed_duplicates(counts, g, n, triangles, region)
     else:  # overflow of the candidate buffers: every half-edge (slow, compiled only when needed)
         counts, error = _remove_all_duplicates(counts, triangles, candidate, region)
-    return counts, jnp.maximum(corrupt, error)
+    return counts, combine(corrupt, error)
 
 
 def run_code(twins, region):
@@ -158,14 +161,14 @@ def many_runs(packed):
 
 @jax.jit
 def _corner_runs(triangles, twins, region):
-    """`run_code`, and an error code."""
+    """`run_code`, and the error code (`ErrorCode.CORRUPT_TWINS` or 0)."""
     nh = twins.shape[0]
     # twins must be an involution; else the counts mean nothing (corrupt arrays)
     real = per_half_edge(region) < region.shape[0]
     boundary = twins >= nh
     tw = jnp.where(boundary, 0, twins)
     corrupt = jnp.any(real & ~boundary & (twins[tw] != jnp.arange(nh, dtype=jnp.int32)))
-    return run_code(twins, region), jnp.where(corrupt, CORRUPT_TWINS, 0).astype(jnp.int32)
+    return run_code(twins, region), error_if(corrupt, ErrorCode.CORRUPT_TWINS)
 
 
 @jax.jit
@@ -280,7 +283,9 @@ def _duplicate_pairs(g, live, origin, region):
     **Arguments:** `g` `(K,)` int32 half-edge ids (in range), `live` `(K,)`
     bool; `origin` `(3T,)` int32; `region` `(T,)` int32.
 
-    **Returns:** `(counts, error)`: `(T,)` int32 per region, int32 scalar.
+    **Returns:** `(counts, error)`: `(T,)` int32 per region, and an int32
+    scalar, `ErrorCode.DUPLICATE_SEARCH_CAP` if pairs were still open after
+    `K + 1` rounds (cannot happen: see below), else 0.
 
     Exact for any input: in a round, all still-open entries with one key hash
     to one slot; the smallest position in the slot wins, and if its key is
@@ -312,4 +317,4 @@ def _duplicate_pairs(g, live, origin, region):
 
     _, open_, dup = jax.lax.while_loop(cond, body, (jnp.int32(0), live, jnp.zeros(K, bool)))
     counts = jax.ops.segment_sum(dup.astype(jnp.int32), jnp.where(dup, r, T), num_segments=T)
-    return counts, jnp.where(jnp.any(open_), NOT_CONVERGED, 0).astype(jnp.int32)
+    return counts, error_if(jnp.any(open_), ErrorCode.DUPLICATE_SEARCH_CAP)

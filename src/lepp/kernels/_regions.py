@@ -30,7 +30,9 @@ class Regions:
     - `root`: `(T,)` int32, the region's root triangle (smaller terminal triangle).
     - `parent`: `(T,)` int32, the tree links (`region_parents`).
     - `num_regions`: int32 scalar.
-    - `error`: int32 scalar, `NOT_CONVERGED` if pointer jumping hit its cap.
+    - `error`: int32 `ErrorCode` scalar, `ErrorCode.POINTER_JUMPING_CAP`
+      (old name `NOT_CONVERGED`) if pointer jumping hit its cap (the parents
+      form a cycle: corrupt `longest` or `twins`), else 0.
     """
 
     region: jax.Array

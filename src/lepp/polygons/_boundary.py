@@ -8,7 +8,8 @@ from `next(h)`: the fan start of `next(h)` (see `lepp.kernels._fans`). Rotating 
 across non-frontier edges keeps the walk inside the group.
 
 Every group is a disk glued along a tree of triangles, so it has exactly one
-boundary cycle; the kernel reports an error code if some input breaks that.
+boundary cycle; the kernel reports an error code (`ErrorCode.MULTIPLE_CYCLES`)
+if some input breaks that.
 Each cycle is cut at its smallest half-edge id (the leader) and ranked by
 pointer jumping (Wyllie's list ranking), then scattered into CSR order:
 `polygon_walk`, jittable.
@@ -28,6 +29,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import ErrorCode, combine, error_if
 from ..kernels import fan_starts
 from ..triangulation import next_half_edge
 from ..kernels import max_rounds
@@ -36,8 +38,8 @@ from ._trees import subtree_sums, tree_levels
 
 __all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "tree_walk", "MULTIPLE_CYCLES"]
 
-#: Error code: some group's frontier half-edges form more than one cycle.
-MULTIPLE_CYCLES = 2
+#: Old name of `ErrorCode.MULTIPLE_CYCLES`: some group's frontier half-edges form more than one cycle.
+MULTIPLE_CYCLES = ErrorCode.MULTIPLE_CYCLES
 
 
 @jax.tree_util.register_dataclass
@@ -50,7 +52,8 @@ class PolygonWalk:
     - `half_edges`: `(3T,)` int32, the half-edge walked at each position
       (from `vertices[i]` to the next vertex); first `size` used.
     - `size`: int32 scalar, total walk length.
-    - `error`: int32 scalar: fan-kernel error, or `MULTIPLE_CYCLES`.
+    - `error`: int32 `ErrorCode` scalar, the OR of `FAN_NOT_CLOSED` (from
+      `walk_successors`) and `MULTIPLE_CYCLES` (from `rank_walks`); 0 if fine.
     """
 
     offsets: jax.Array
@@ -66,7 +69,8 @@ def walk_successors(twins: jax.Array, frontier: jax.Array):
 
     **Arguments:** `twins` `(3T,)` int32 (real twins, sentinel `3T`);
     `frontier` `(3T,)` bool. **Returns:** `(succ, error)`: `(3T,)` int32 (a
-    non-frontier half-edge is its own successor) and an int32 code. Jittable.
+    non-frontier half-edge is its own successor) and the int32 `ErrorCode`
+    of `fan_starts` (`FAN_NOT_CLOSED` or 0). Jittable.
     """
     nh = twins.shape[0]
     h = jnp.arange(nh, dtype=jnp.int32)
@@ -91,7 +95,7 @@ def polygon_walk(triangles: jax.Array, twins: jax.Array, frontier: jax.Array, gr
     """
     succ, err = walk_successors(twins, frontier)
     walk = rank_walks(triangles, succ, frontier, group)
-    return dataclasses.replace(walk, error=jnp.maximum(walk.error, err))
+    return dataclasses.replace(walk, error=combine(walk.error, err))
 
 
 def _rank(succ, idx, real, group, rounds):
@@ -147,7 +151,11 @@ def _emit(triangles, idx, real, g, dist, stop, length) -> PolygonWalk:
 
 @jax.jit
 def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group: jax.Array) -> PolygonWalk:
-    """`polygon_walk` from precomputed walk successors (`walk_successors`). Jittable."""
+    """`polygon_walk` from precomputed walk successors (`walk_successors`). Jittable.
+
+    Its `error` is `ErrorCode.MULTIPLE_CYCLES` if some group's frontier
+    half-edges do not form one cycle, else 0.
+    """
     T = triangles.shape[0]
     nh = 3 * T
     h = jnp.arange(nh, dtype=jnp.int32)
@@ -156,8 +164,7 @@ def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group
                                  num_segments=T)
     ptr, dist, stop, g, length = _rank(succ, h, real, group, _rounds_needed(length, max_rounds(nh)))
     walk = _emit(triangles, h, real, g, dist, stop, length)
-    err = jnp.where(jnp.all(stop[ptr]), 0, MULTIPLE_CYCLES).astype(jnp.int32)
-    return dataclasses.replace(walk, error=err)
+    return dataclasses.replace(walk, error=error_if(~jnp.all(stop[ptr]), ErrorCode.MULTIPLE_CYCLES))
 
 
 def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twins: np.ndarray,
