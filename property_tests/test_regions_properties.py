@@ -17,6 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 import lepp
+import lepp.kernels
 import reference as ref
 import strategies as sts
 import triangulations as tg
@@ -34,7 +35,7 @@ def check_region_properties(tri: lepp.Triangulation) -> None:
     lab = res.labels[: 3 * T]
     region = res.region[:T]
     R = res.num_regions
-    fr = np.isin(lab, (lepp.EdgeLabel.FRONTIER, lepp.EdgeLabel.BOUNDARY_TERMINAL))
+    fr = np.isin(lab, (lepp.kernels.EdgeLabel.FRONTIER, lepp.kernels.EdgeLabel.BOUNDARY_TERMINAL))
     origin = tris.reshape(-1)
     target = np.roll(tris, -1, axis=1).reshape(-1)
     reg_h = np.repeat(region, 3)

@@ -11,6 +11,8 @@ import jax.numpy as jnp
 import numpy as np
 
 import lepp
+import lepp.kernels
+import lepp.polygons
 import reference as ref
 import triangulations as tg
 from lepp.polygons import _repair  # internals: tip_fans, subtree_areas, tree_roots, choose_split, delta_areas
@@ -20,11 +22,11 @@ def region_state_of(tri: lepp.Triangulation):
     """Kernel outputs the repair starts from, on the padded triangulation, as NumPy arrays."""
     p = tg.padded(tri)
     pts, tris, tw = jnp.asarray(p.points), jnp.asarray(p.triangles), jnp.asarray(p.twins)
-    longest = lepp.longest_edges(pts, tris)
-    labels = np.asarray(lepp.edge_labels(longest, tw))
-    reg = lepp.find_regions(longest, tw, jnp.asarray(p.valid))
-    parent = np.asarray(lepp.region_parents(longest, tw)).astype(np.int64)
-    frontier = np.asarray(lepp.is_frontier(labels)) & np.repeat(np.asarray(p.valid), 3)
+    longest = lepp.kernels.longest_edges(pts, tris)
+    labels = np.asarray(lepp.kernels.edge_labels(longest, tw))
+    reg = lepp.kernels.find_regions(longest, tw, jnp.asarray(p.valid))
+    parent = np.asarray(lepp.kernels.region_parents(longest, tw)).astype(np.int64)
+    frontier = np.asarray(lepp.kernels.is_frontier(labels)) & np.repeat(np.asarray(p.valid), 3)
     area = np.concatenate([ref.triangle_area_list(tri.points, tri.triangles), np.zeros(p.num_triangles - tri.num_triangles)])
     return tri, p, labels, np.asarray(reg.region), parent, frontier, area
 
@@ -33,7 +35,7 @@ def tip_setup(state):
     tri, p, labels, region, parent, frontier, area = state
     T = tri.num_triangles
     twins = np.asarray(p.twins).astype(np.int64)
-    tips, barrier = _repair.find_tips(p.points, p.triangles, p.twins, frontier)
+    tips, barrier = lepp.polygons.find_tips(p.points, p.triangles, p.twins, frontier)
     fans = _repair.tip_fans(twins, parent, barrier)
     sub = _repair.subtree_areas(parent, area)
     root = _repair.tree_roots(parent, barrier // 3)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 import lepp
+import lepp.triangulation
 
 # --- point sets -------------------------------------------------------------
 
@@ -296,8 +297,8 @@ def permute(triangles: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray
 
 
 def padded(tri: "lepp.Triangulation") -> "lepp.Triangulation":
-    """`tri` padded to power-of-two buckets of triangles and points (`lepp.bucket_size`)."""
-    return tri.pad(lepp.bucket_size(tri.num_triangles), lepp.bucket_size(tri.num_points))
+    """`tri` padded to power-of-two buckets of triangles and points (`lepp.triangulation.bucket_size`)."""
+    return tri.pad(lepp.triangulation.bucket_size(tri.num_triangles), lepp.triangulation.bucket_size(tri.num_points))
 
 
 # --- added for the polygon tests -------------------------------------------

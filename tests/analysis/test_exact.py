@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.triangulation
 from lepp.analysis import filter_frame
 from lepp.kernels import certified_longest
 from reference import exact_longest
@@ -119,7 +120,7 @@ def test_scale_sweep_meshes_correctly(exponent):
                                   exact_longest(tri.points, tri.triangles))
     assert m.polygon_of_triangle.min() >= 0 and np.bincount(m.polygon_of_triangle).min() >= 1
     # every polygon is simple and the areas tile the domain, in normalised units
-    unit = lepp.normalized_points(tri.points)
+    unit = lepp.triangulation.normalized_points(tri.points)
     scaled = lepp.mesh(lepp.Triangulation.from_arrays(unit, tri.triangles))
     np.testing.assert_array_equal(scaled.offsets, m.offsets)
     np.testing.assert_array_equal(scaled.vertices, m.vertices)
@@ -145,7 +146,7 @@ def test_nearly_collinear_triangles_of_a_rotated_lattice_keep_their_exact_orient
 
 def test_pslg_domains_at_extreme_scales_scale_exactly():
     """Triangle runs on normalised coordinates: a power-of-two copy of a domain gives the same mesh."""
-    from lepp.io._pslg import triangulate_pslg
+    from lepp.io import triangulate_pslg
 
     sq = {"vertices": np.array([[0, 0], [3, 0], [3, 3], [0, 3], [1, 1], [2, 1], [2, 2], [1, 2.0]]),
           "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4]]),
@@ -163,7 +164,7 @@ def test_pslg_domains_at_extreme_scales_scale_exactly():
 
 def test_max_area_with_an_exponent_reaches_triangle():
     """`max_area=1e-5` was written as `a1.0000000000000001e-05`, which Triangle reads as 1."""
-    from lepp.io._pslg import triangulate_pslg
+    from lepp.io import triangulate_pslg
 
     sq = {"vertices": np.array([[0, 0], [0.1, 0], [0.1, 0.1], [0, 0.1]]),
           "segments": np.array([[0, 1], [1, 2], [2, 3], [3, 0]])}

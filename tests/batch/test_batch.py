@@ -12,6 +12,9 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.batch
+import lepp.kernels
+import lepp.triangulation
 import reference as ref
 import triangulations as gen
 from precision import assert_close
@@ -64,15 +67,15 @@ def singles(items):
 @pytest.fixture(scope="module")
 def union_shape(items):
     """Padded (T, V) of the union of all items (reused to share compiled shapes)."""
-    u = lepp.TriangulationUnion.from_triangulations(items)
+    u = lepp.batch.TriangulationUnion.from_triangulations(items)
     return u.packed.stack.triangles.shape[1], u.packed.stack.points.shape[1]
 
 
 def test_bucket_shapes_and_item_roundtrip(items):
-    T, V = lepp.bucket_shapes(items)
-    assert T == lepp.bucket_size(max(t.num_triangles for t in items)) and T >= 512
-    assert V == lepp.bucket_size(max(t.num_points for t in items))
-    batch = lepp.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
+    T, V = lepp.batch.bucket_shapes(items)
+    assert T == lepp.triangulation.bucket_size(max(t.num_triangles for t in items)) and T >= 512
+    assert V == lepp.triangulation.bucket_size(max(t.num_points for t in items))
+    batch = lepp.batch.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
     assert batch.stack.triangles.shape == (BATCH, T, 3) and batch.stack.points.shape == (BATCH, V, 2)
     assert batch.num_items == len(items) and batch.batch_size == BATCH
     np.testing.assert_array_equal(batch.num_triangles[len(items):], 0)
@@ -86,8 +89,8 @@ def test_bucket_shapes_and_item_roundtrip(items):
 
 @pytest.mark.parametrize("method", ["vmap", "map"])
 def test_stack_equals_single_analyze(items, singles, method):
-    batch = lepp.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
-    res = lepp.analyze_stack(batch, method=method)
+    batch = lepp.batch.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
+    res = lepp.batch.analyze_stack(batch, method=method)
     assert res.area.shape == batch.stack.valid.shape
     np.testing.assert_array_equal(res.error, 0)
     np.testing.assert_array_equal(res.num_regions[: len(items)], [s.num_regions for s in singles])
@@ -99,9 +102,9 @@ def test_stack_equals_single_analyze(items, singles, method):
 
 
 def test_union_equals_single_analyze(items, singles):
-    union = lepp.TriangulationUnion.from_triangulations(items)
+    union = lepp.batch.TriangulationUnion.from_triangulations(items)
     assert union.num_shards == 1 and union.num_items == len(items)
-    res = lepp.analyze_union(union)
+    res = lepp.batch.analyze_union(union)
     np.testing.assert_array_equal(np.diff(res.region_offsets[0]), [s.num_regions for s in singles])
     out = union.split(res)
     for got, want in zip(out, singles):
@@ -113,12 +116,12 @@ def test_union_in_several_shards(items, singles):
     # rounded up to a multiple of 8: 6 shards of 2 items and 2 empty shards, each padded
     # to the stack's shape (shards run one after another: same kernels as method="map")
     twice = items + items[::-1]
-    T, V = lepp.bucket_shapes(items)
+    T, V = lepp.batch.bucket_shapes(items)
     assert 2 * max(t.num_triangles for t in items) <= 1200 < 3 * max(t.num_triangles for t in items)
-    union = lepp.TriangulationUnion.from_triangulations(twice, shard_triangles=1200, shard_multiple=BATCH,
-                                                        num_triangles=T, num_points=V)
+    union = lepp.batch.TriangulationUnion.from_triangulations(twice, shard_triangles=1200, shard_multiple=BATCH,
+                                                              num_triangles=T, num_points=V)
     assert union.num_shards == BATCH and union.num_items == len(twice)
-    res = lepp.analyze_union(union)
+    res = lepp.batch.analyze_union(union)
     np.testing.assert_array_equal(res.region_offsets[6:], 0)
     out = union.split(res)
     assert len(out) == len(twice)
@@ -128,13 +131,13 @@ def test_union_in_several_shards(items, singles):
 
 def test_unpadded_single_analyze(items):
     t = items[2]
-    got = lepp.analyze_batch(items, form="stack", batch_size=BATCH)[2]
+    got = lepp.batch.analyze_batch(items, form="stack", batch_size=BATCH)[2]
     assert_same(got, lepp.analyze(t))
 
 
 def test_one_item_matches_python_reference(items):
     t = items[2]
-    got = lepp.analyze_batch(items, form="union")[2]
+    got = lepp.batch.analyze_batch(items, form="union")[2]
     np.testing.assert_array_equal(got.labels, ref.labels(t.points, t.triangles))
     np.testing.assert_array_equal(ref.canonical(got.region),
                                   ref.canonical(ref.regions(t.points, t.triangles)))
@@ -148,7 +151,7 @@ def test_one_item_matches_python_reference(items):
 @pytest.mark.parametrize("form", ["stack", "union"])
 def test_driver_without_vertex_counts(items, singles, form):
     kw = {"batch_size": BATCH} if form == "stack" else {}
-    out = lepp.analyze_batch(items, form=form, vertex_counts=False, **kw)
+    out = lepp.batch.analyze_batch(items, form=form, vertex_counts=False, **kw)
     for got, want in zip(out, singles):
         np.testing.assert_array_equal(got.num_vertices, -1)
         np.testing.assert_array_equal(got.region, want.region)
@@ -157,24 +160,24 @@ def test_driver_without_vertex_counts(items, singles, form):
 
 def test_user_vmap_over_the_stack_matches(items):
     """A user's own per-triangulation function vmaps over `batch.stack` as over one triangulation."""
-    batch = lepp.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
+    batch = lepp.batch.TriangulationBatch.from_triangulations(items, batch_size=BATCH)
 
     @jax.jit
     @jax.vmap
     def areas(tri: lepp.Triangulation):
-        region, frontier = lepp.grouping_from_points(tri.points, tri.triangles,
-                                                     jnp.where(tri.constrained, tri.twins.shape[0], tri.twins),
-                                                     tri.valid)
-        return lepp.group_geometry(tri.points, tri.triangles, region, frontier).area
+        region, frontier = lepp.kernels.grouping_from_points(tri.points, tri.triangles,
+                                                             jnp.where(tri.constrained, tri.twins.shape[0], tri.twins),
+                                                             tri.valid)
+        return lepp.kernels.group_geometry(tri.points, tri.triangles, region, frontier).area
 
-    res = lepp.analyze_stack(batch, vertex_counts=False)
+    res = lepp.batch.analyze_stack(batch, vertex_counts=False)
     np.testing.assert_allclose(areas(batch.stack), res.area, rtol=1e-12, atol=1e-15)
 
 
 def test_float32_batch(items):
     items32 = [lepp.Triangulation.from_arrays(t.points.astype(np.float32), t.triangles)
                for t in (items[0], items[2])]
-    out = lepp.analyze_batch(items32, form="union")
+    out = lepp.batch.analyze_batch(items32, form="union")
     for got, t in zip(out, items32):
         p = gen.padded(t)
         want = trimmed(lepp.analyze(p), t.num_triangles, p.num_triangles)
@@ -187,7 +190,7 @@ def _corrupt():
     """Three triangles whose longest-edge pointers form a cycle (twins not symmetric)."""
     pts = np.array([[0, 0], [3, 0], [0, 1], [5, 5], [9, 5], [5, 6], [0, 9], [4, 9], [0, 10]], float)
     tris = np.array([[0, 1, 2], [3, 4, 5], [6, 7, 8]], np.int32)
-    longest = np.asarray(lepp.longest_edges(pts, tris))
+    longest = np.asarray(lepp.kernels.longest_edges(pts, tris))
     twins = np.full(9, 9, np.int32)
     for t in range(3):
         nxt = (t + 1) % 3
@@ -196,28 +199,28 @@ def _corrupt():
 
 
 def test_kernel_error_is_reported(items, union_shape):
-    T, V = lepp.bucket_shapes(items)
+    T, V = lepp.batch.bucket_shapes(items)
     with pytest.raises(lepp.KernelError, match="item 1:"):
-        lepp.analyze_batch([items[0], _corrupt()], form="stack", num_triangles=T, num_points=V,
-                           batch_size=BATCH)
+        lepp.batch.analyze_batch([items[0], _corrupt()], form="stack", num_triangles=T, num_points=V,
+                                 batch_size=BATCH)
     with pytest.raises(lepp.KernelError, match=r"items 0\.\.1"):
-        lepp.analyze_batch([items[0], _corrupt()], form="union", num_triangles=union_shape[0],
-                           num_points=union_shape[1])
+        lepp.batch.analyze_batch([items[0], _corrupt()], form="union", num_triangles=union_shape[0],
+                                 num_points=union_shape[1])
 
 
 def test_bad_input():
     with pytest.raises(ValueError, match="at least one"):
-        lepp.analyze_batch([])
+        lepp.batch.analyze_batch([])
     with pytest.raises(ValueError, match="not a lepp.Triangulation"):
-        lepp.TriangulationBatch.from_triangulations([np.zeros((3, 2))])
+        lepp.batch.TriangulationBatch.from_triangulations([np.zeros((3, 2))])
     t = lepp.Triangulation.from_points(np.random.default_rng(0).random((20, 2)))
     with pytest.raises(ValueError, match="num_triangles"):
-        lepp.TriangulationBatch.from_triangulations([t], num_triangles=4)
+        lepp.batch.TriangulationBatch.from_triangulations([t], num_triangles=4)
     with pytest.raises(ValueError, match="batch_size"):
-        lepp.TriangulationBatch.from_triangulations([t, t], batch_size=1)
+        lepp.batch.TriangulationBatch.from_triangulations([t, t], batch_size=1)
     with pytest.raises(ValueError, match="form"):
-        lepp.analyze_batch([t], form="loop")
+        lepp.batch.analyze_batch([t], form="loop")
     with pytest.raises(ValueError, match="num_shards"):
-        lepp.TriangulationUnion.from_triangulations([t], num_shards=0)
+        lepp.batch.TriangulationUnion.from_triangulations([t], num_shards=0)
     with pytest.raises(ValueError, match="method"):
-        lepp.analyze_stack(lepp.TriangulationBatch.from_triangulations([t]), method="loop")
+        lepp.batch.analyze_stack(lepp.batch.TriangulationBatch.from_triangulations([t]), method="loop")

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.batch
 
 SCRIPT = textwrap.dedent(
     """
@@ -26,13 +27,14 @@ SCRIPT = textwrap.dedent(
     jax.config.update("jax_enable_x64", True)
     sys.path.insert(0, sys.argv[1])
     import lepp
+    import lepp.batch
     import triangulations as gen
 
     devices = jax.devices()
     assert len(devices) == 2, devices
     rng = np.random.default_rng(8)
     items = [lepp.Triangulation.from_points(gen.uniform_points(rng, n)) for n in (20, 80, 150, 33, 90)]
-    T, V = lepp.bucket_shapes(items)
+    T, V = lepp.batch.bucket_shapes(items)
 
     def same(a, b):
         for f in ("longest", "labels", "region", "root", "num_triangles", "num_vertices"):
@@ -42,8 +44,8 @@ SCRIPT = textwrap.dedent(
 
     for form in ("stack", "union"):
         kw = dict(num_triangles=T, num_points=V) if form == "stack" else {}
-        multi = lepp.analyze_batch(items, form=form, **kw)
-        single = lepp.analyze_batch(items, form=form, devices=devices[:1], **kw)
+        multi = lepp.batch.analyze_batch(items, form=form, **kw)
+        single = lepp.batch.analyze_batch(items, form=form, devices=devices[:1], **kw)
         assert len(multi) == len(single) == len(items)
         for a, b in zip(multi, single):
             same(a, b)
@@ -55,18 +57,18 @@ SCRIPT = textwrap.dedent(
             np.testing.assert_allclose(a.area, want.area, rtol=1e-13)
 
     # the outputs really are split over both devices
-    mesh = lepp.batch_mesh()
-    batch = lepp.shard_batch(lepp.TriangulationBatch.from_triangulations(items), mesh)
+    mesh = lepp.batch.batch_mesh()
+    batch = lepp.batch.shard_batch(lepp.batch.TriangulationBatch.from_triangulations(items), mesh)
     assert batch.batch_size == 6  # 5 items + 1 filler, a multiple of 2 devices
     assert len(batch.stack.points.sharding.device_set) == 2
-    res = lepp.analyze_stack(batch, mesh=mesh)
+    res = lepp.batch.analyze_stack(batch, mesh=mesh)
     assert len(res.area.sharding.device_set) == 2, res.area.sharding
     assert {s.data.shape[0] for s in res.area.addressable_shards} == {3}
     for a, b in zip(batch.split(res), multi):
         same(a, b)
 
-    union = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(items, num_shards=2), mesh)
-    ures = lepp.analyze_union(union, mesh=mesh)
+    union = lepp.batch.shard_batch(lepp.batch.TriangulationUnion.from_triangulations(items, num_shards=2), mesh)
+    ures = lepp.batch.analyze_union(union, mesh=mesh)
     assert len(ures.arrays.region.sharding.device_set) == 2
     assert len(ures.region_offsets.sharding.device_set) == 2
     for a, b in zip(union.split(ures), multi):
@@ -74,7 +76,7 @@ SCRIPT = textwrap.dedent(
 
     # a batch size that is not a multiple of the devices is refused by the jittable part
     try:
-        lepp.analyze_stack(lepp.TriangulationBatch.from_triangulations(items), mesh=mesh)
+        lepp.batch.analyze_stack(lepp.batch.TriangulationBatch.from_triangulations(items), mesh=mesh)
     except ValueError as e:
         assert "multiple" in str(e)
     else:
@@ -108,11 +110,11 @@ def test_one_device_mesh_in_process():
     """The sharded code path with the devices this process has (one CPU device in the suite)."""
     rng = np.random.default_rng(3)
     items = [lepp.Triangulation.from_points(rng.random((n, 2))) for n in (25, 40)]
-    mesh = lepp.batch_mesh()
-    batch = lepp.shard_batch(lepp.TriangulationBatch.from_triangulations(items, num_triangles=128,
+    mesh = lepp.batch.batch_mesh()
+    batch = lepp.batch.shard_batch(lepp.batch.TriangulationBatch.from_triangulations(items, num_triangles=128,
                                                                           num_points=64), mesh)
     assert batch.batch_size % mesh.size == 0
-    out = batch.split(lepp.analyze_stack(batch, mesh=mesh))
+    out = batch.split(lepp.batch.analyze_stack(batch, mesh=mesh))
     for got, t in zip(out, items):
         want = lepp.analyze(t.pad(128, 64))
         np.testing.assert_array_equal(got.labels, want.labels[: 3 * t.num_triangles])
@@ -131,21 +133,22 @@ WORKER = textwrap.dedent(
                                process_id=pid)
     sys.path.insert(0, tests_dir)
     import lepp
+    import lepp.batch
     import triangulations as gen
 
     assert jax.process_count() == nproc and len(jax.devices()) == 2 * nproc
     assert jax.local_device_count() == 2
     rng = np.random.default_rng(100 + pid)  # every process has its own items
     items = [lepp.Triangulation.from_points(gen.uniform_points(rng, n)) for n in (40, 70, 55)]
-    mesh = lepp.batch_mesh()  # every device of every process
+    mesh = lepp.batch.batch_mesh()  # every device of every process
     # same padded shapes on every process
-    batch = lepp.shard_batch(lepp.TriangulationBatch.from_triangulations(
+    batch = lepp.batch.shard_batch(lepp.batch.TriangulationBatch.from_triangulations(
         items, num_triangles=256, num_points=128, batch_size=4), mesh)
     assert batch.stack.points.shape[0] == 4 * nproc and len(batch.stack.points.sharding.device_set) == 4
-    res = lepp.analyze_stack(batch, mesh=mesh)
-    union = lepp.shard_batch(lepp.TriangulationUnion.from_triangulations(
+    res = lepp.batch.analyze_stack(batch, mesh=mesh)
+    union = lepp.batch.shard_batch(lepp.batch.TriangulationUnion.from_triangulations(
         items, num_shards=jax.local_device_count(), num_triangles=512, num_points=256), mesh)
-    ures = lepp.analyze_union(union, mesh=mesh)
+    ures = lepp.batch.analyze_union(union, mesh=mesh)
     for out in (batch.split(res), union.split(ures)):
         assert len(out) == len(items)
         for got, t in zip(out, items):

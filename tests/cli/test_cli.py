@@ -1,6 +1,6 @@
 """The `lepp` command: `lepp mesh` inputs, outputs, error paths, progress and the subcommand registry.
 
-Most tests call `lepp.cli._main.main` in this process (no JAX start-up per test);
+Most tests call `lepp.cli.main` in this process (no JAX start-up per test);
 a few run the real command in a subprocess.
 """
 
@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import lepp
-from lepp.cli import _main as _cli
+from lepp.cli import _main as _cli  # internals: UI, the command registry (command, COMMANDS), CLIError
+from lepp.cli import main
 from triangulations import delaunay, random_flips
 
 N = 200  # one size for every mesh: the kernels compile once
@@ -33,7 +34,7 @@ def points():
 
 
 def run(argv, capsys):
-    rc = _cli.main([str(a) for a in argv])
+    rc = main([str(a) for a in argv])
     out, err = capsys.readouterr()
     return rc, out, err
 
@@ -171,7 +172,7 @@ def test_error_paths(tmp_path, capsys, monkeypatch, points):
         if "--stats" not in args:
             argv += ["--stats", "new.json"]
         try:
-            rc = _cli.main(argv)
+            rc = main(argv)
         except SystemExit as e:  # argparse
             rc = e.code
         out, err = capsys.readouterr()
@@ -249,9 +250,9 @@ def test_registry(capsys):
     try:
         with pytest.raises(RuntimeError, match="twice"):
             _cli.command("selftest-dummy", help="again")(dummy)
-        assert _cli.main(["selftest-dummy"]) == 0 and seen["args"].fail == "no"
-        assert _cli.main(["selftest-dummy", "--fail", "cli"]) == 2
-        assert _cli.main(["selftest-dummy", "--fail", "os"]) == 2
+        assert main(["selftest-dummy"]) == 0 and seen["args"].fail == "no"
+        assert main(["selftest-dummy", "--fail", "cli"]) == 2
+        assert main(["selftest-dummy", "--fail", "os"]) == 2
         err = capsys.readouterr().err
         assert err == "lepp: error: it went wrong\nlepp: error: x.dat: No such file or directory\n"
     finally:
@@ -316,6 +317,7 @@ def test_subprocess_background_read(tmp_path, points):
 
 def test_background_read_header_and_fallback(tmp_path, points):
     """In this process (JAX already running) the files are read here; headers parse with comments."""
+    # internals: the header peek and the reader of the forked background read have no public name
     from lepp.cli._background_read import _header, read_triangle_files
 
     pts, tris = delaunay(points)

@@ -13,6 +13,8 @@ import pytest
 import triangle as tr
 
 import lepp
+import lepp.io
+import lepp.studies
 import reference as ref
 import triangulations as tg
 from precision import assert_close
@@ -70,7 +72,7 @@ def test_round_trip_through_meshio(la, tmp_path, ext):
     attr[pot] = d.attributes
     np.testing.assert_array_equal(data["attribute"], attr)
     q = lepp.polygon_quality(m)
-    for k in lepp.METRICS:
+    for k in lepp.studies.METRICS:
         assert_close(getattr(q, k), data[k])  # (float32 with x64 off)
     # and lepp's reader gives the same, in order
     back = lepp.read_polygons(path)
@@ -200,15 +202,15 @@ def test_load_mesh_by_extension(points_mesh, tmp_path):
     np.save(tmp_path / "p.npy", pts)
     np.savetxt(tmp_path / "p.txt", pts, fmt="%.17g")
     for name in ("p.npy", "p.txt"):
-        got, dom = lepp.load_mesh(tmp_path / name)
+        got, dom = lepp.io.load_mesh(tmp_path / name)
         assert dom is None and isinstance(got, lepp.PolygonMesh)
         assert np.array_equal(got.vertices, lepp.mesh(pts).vertices)
     lepp.write_mesh(tmp_path / "m.vtu", m)
-    got, _ = lepp.load_mesh(tmp_path / "m.vtu")
-    assert isinstance(got, lepp.Polygons) and np.array_equal(got.vertices, m.vertices)
-    got, dom = lepp.load_mesh(os.path.join(DATA, "face.poly"), min_angle=20)
-    assert isinstance(dom, lepp.Domain) and "q20" in dom.switches and got.num_polygons > 15
-    got, _ = lepp.load_mesh(os.path.join(DATA, "A.1.ele"))
+    got, _ = lepp.io.load_mesh(tmp_path / "m.vtu")
+    assert isinstance(got, lepp.io.Polygons) and np.array_equal(got.vertices, m.vertices)
+    got, dom = lepp.io.load_mesh(os.path.join(DATA, "face.poly"), min_angle=20)
+    assert isinstance(dom, lepp.io.Domain) and "q20" in dom.switches and got.num_polygons > 15
+    got, _ = lepp.io.load_mesh(os.path.join(DATA, "A.1.ele"))
     assert got.triangulation.num_triangles == len(tr.load(DATA, "A.1")["triangles"])
     with pytest.raises(ValueError, match="apply to .poly input only"):
-        lepp.load_mesh(tmp_path / "p.npy", min_angle=20)
+        lepp.io.load_mesh(tmp_path / "p.npy", min_angle=20)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import lepp
-from lepp.io import _text as _io
+import lepp.io
+from lepp.io import _text as _io  # internals: the byte formatters (_join, _float_chars, _int_chars) and _CHUNK
 
 N_POINTS = 200  # one size for every mesh here: the kernels compile once
 
@@ -93,9 +94,9 @@ def test_off_chunked_equals_whole(monkeypatch):
     sizes = rng.integers(3, 12, 300)
     offsets = np.concatenate([[0], np.cumsum(sizes)])
     vertices = rng.integers(0, 1000, offsets[-1]).astype(np.int32)
-    whole = _io.off_bytes(pts, offsets, vertices)
+    whole = lepp.io.off_bytes(pts, offsets, vertices)
     monkeypatch.setattr(_io, "_CHUNK", 37)
-    assert _io.off_bytes(pts, offsets, vertices) == whole == _python_off(pts, offsets, vertices).encode()
+    assert lepp.io.off_bytes(pts, offsets, vertices) == whole == _python_off(pts, offsets, vertices).encode()
 
 
 def test_off_float32_points(tmp_path):

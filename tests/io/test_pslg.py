@@ -19,6 +19,7 @@ import pytest
 import triangle as tr
 
 import lepp
+import lepp.io
 import reference as ref
 import triangulations as tg
 
@@ -32,7 +33,7 @@ OPTIONS = {
 }
 
 
-def mesh_of(domain: lepp.Domain, repair="max-area") -> lepp.PolygonMesh:
+def mesh_of(domain: lepp.io.Domain, repair="max-area") -> lepp.PolygonMesh:
     return lepp.mesh(tg.padded(domain.triangulation), repair=repair)
 
 
@@ -90,7 +91,7 @@ def segment_violations(pslg: lepp.PSLG, points: np.ndarray, edges: set) -> list:
     return bad
 
 
-def check_domain_mesh(d: lepp.Domain, m: lepp.PolygonMesh, area: float, inside=None):
+def check_domain_mesh(d: lepp.io.Domain, m: lepp.PolygonMesh, area: float, inside=None):
     """The invariants of a domain's polygon mesh; `area`: the domain's area from an independent source."""
     tri = d.triangulation
     pts = np.asarray(tri.points, dtype=np.float64)
@@ -153,7 +154,7 @@ def test_read_poly_matches_the_triangle_loader(name, tmp_path):
         np.testing.assert_array_equal(p.regions[:, 2], p.regions[:, 3])  # Triangle: attribute and area
     else:
         assert p.regions.shape == (0, 4)
-    lepp.write_poly(tmp_path / "x.poly", p)
+    lepp.io.write_poly(tmp_path / "x.poly", p)
     q = lepp.read_poly(tmp_path / "x.poly")
     for f in ("vertices", "segments", "holes", "regions", "vertex_markers", "segment_markers"):
         np.testing.assert_array_equal(getattr(q, f), getattr(p, f))
@@ -344,7 +345,7 @@ def test_points_only_pslg_is_the_convex_hull_delaunay():
 
 def test_mesh_domain_returns_mesh_and_domain():
     m, d = lepp.mesh_domain(os.path.join(DATA, "face.poly"), min_angle=20)
-    assert isinstance(d, lepp.Domain) and "q20" in d.switches
+    assert isinstance(d, lepp.io.Domain) and "q20" in d.switches
     assert np.isclose(m.areas().sum(), d.area(), rtol=1e-12)
     m2, d2 = lepp.mesh_domain(d)
     assert d2 is d and np.array_equal(m2.vertices, m.vertices)
@@ -353,7 +354,7 @@ def test_mesh_domain_returns_mesh_and_domain():
 def test_lepp_mesh_command_on_poly_files(tmp_path, capsys):
     import meshio
 
-    from lepp.cli._main import main
+    from lepp.cli import main
 
     poly = os.path.join(DATA, "la.poly")
     assert main(["mesh", poly, "-o", str(tmp_path / "la.off"), "-q"]) == 0

@@ -13,6 +13,8 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.kernels
+import lepp.triangulation
 import triangulations as gen
 from precision import assert_close
 
@@ -93,8 +95,8 @@ def test_grid_oracle_every_square_is_a_region():
     tri = gen.padded(lepp.Triangulation.from_arrays(pts * h, tris))
     res = lepp.analyze(tri)
     G = 64
-    geo = lepp.group_geometry(tri.points, tri.triangles, jnp.asarray(res.region),
-                              lepp.is_frontier(jnp.asarray(res.labels)), num_groups=G)
+    geo = lepp.kernels.group_geometry(tri.points, tri.triangles, jnp.asarray(res.region),
+                                      lepp.kernels.is_frontier(jnp.asarray(res.labels)), num_groups=G)
     R = (n - 1) ** 2
     assert res.num_regions == R
     assert_close(geo.area[:R], h * h, rtol=1e-12)
@@ -121,13 +123,13 @@ def test_values_match_shoelace_reference(delaunay_case, grouping):
     rng = np.random.default_rng(5)
     if grouping == "regions":
         group = res.region
-        boundary = np.asarray(lepp.is_frontier(jnp.asarray(res.labels)))
+        boundary = np.asarray(lepp.kernels.is_frontier(jnp.asarray(res.labels)))
     else:  # arbitrary grouping (as polygons will be), some ids out of range, padding dropped
         group = np.where(tri.valid, rng.integers(-1, 9, size=T), T).astype(np.int32)
-        boundary = np.asarray(lepp.group_boundary(jnp.asarray(tri.twins), jnp.asarray(group)))
+        boundary = np.asarray(lepp.kernels.group_boundary(jnp.asarray(tri.twins), jnp.asarray(group)))
     G = 8
-    geo = lepp.group_geometry(tri.points, tri.triangles, jnp.asarray(group), jnp.asarray(boundary),
-                              num_groups=G)
+    geo = lepp.kernels.group_geometry(tri.points, tri.triangles, jnp.asarray(group), jnp.asarray(boundary),
+                                      num_groups=G)
     area, cen, per, mom, cmom = shoelace_reference(tri.points, tri.triangles, group, boundary, G)
     assert_close(geo.area, area, rtol=1e-12, atol=1e-15)
     assert_close(geo.centroid, cen, rtol=1e-12, atol=1e-14)
@@ -135,9 +137,9 @@ def test_values_match_shoelace_reference(delaunay_case, grouping):
     assert_close(geo.moments, mom, rtol=1e-11, atol=1e-13)
     assert_close(geo.central_moments, cmom, rtol=1e-9, atol=1e-13)
     # the individual functions agree with the bundle
-    np.testing.assert_array_equal(lepp.group_areas(tri.points, tri.triangles, group, G), geo.area)
+    np.testing.assert_array_equal(lepp.kernels.group_areas(tri.points, tri.triangles, group, G), geo.area)
     np.testing.assert_array_equal(
-        lepp.group_second_moments(tri.points, tri.triangles, group, G, about="centroid"),
+        lepp.kernels.group_second_moments(tri.points, tri.triangles, group, G, about="centroid"),
         geo.central_moments)
 
 
@@ -148,9 +150,9 @@ def test_polygons_of_a_mesh_match_polygon_shoelace():
     tri = gen.padded(lepp.Triangulation.from_points(gen.uniform_points(rng, 80) * 3 - 1))
     m = lepp.mesh(tri)
     P = m.num_polygons
-    G = lepp.bucket_size(P)
-    geo = lepp.group_geometry(tri.points, tri.triangles, jnp.asarray(m.polygon_of_triangle),
-                              jnp.asarray(m.frontier), num_groups=G)
+    G = lepp.triangulation.bucket_size(P)
+    geo = lepp.kernels.group_geometry(tri.points, tri.triangles, jnp.asarray(m.polygon_of_triangle),
+                                      jnp.asarray(m.frontier), num_groups=G)
     area, cen, per, mom, cmom = polygon_reference(
         [m.points[m.vertices[m.offsets[i]: m.offsets[i + 1]]] for i in range(P)])
     assert_close(geo.area[:P], area, rtol=1e-12)
@@ -161,7 +163,7 @@ def test_polygons_of_a_mesh_match_polygon_shoelace():
     # polygons are simple: their borders between groups are exactly the frontier
     # (no barrier edge is left after repair)
     np.testing.assert_array_equal(
-        np.asarray(lepp.group_boundary(jnp.asarray(tri.twins), jnp.asarray(m.polygon_of_triangle)))[
+        np.asarray(lepp.kernels.group_boundary(jnp.asarray(tri.twins), jnp.asarray(m.polygon_of_triangle)))[
             np.repeat(tri.valid, 3)], m.frontier[np.repeat(tri.valid, 3)])
 
 
@@ -169,7 +171,7 @@ def test_group_boundary_against_python():
     rng = np.random.default_rng(2)
     tri = gen.padded(lepp.Triangulation.from_points(gen.uniform_points(rng, 30)))
     group = np.where(tri.valid, rng.integers(0, 4, tri.num_triangles), tri.num_triangles).astype(np.int32)
-    got = np.asarray(lepp.group_boundary(jnp.asarray(tri.twins), jnp.asarray(group)))
+    got = np.asarray(lepp.kernels.group_boundary(jnp.asarray(tri.twins), jnp.asarray(group)))
     nh = 3 * tri.num_triangles
     want = [tw == nh or group[tw // 3] != group[h // 3] for h, tw in enumerate(tri.twins.tolist())]
     np.testing.assert_array_equal(got, want)
@@ -177,15 +179,15 @@ def test_group_boundary_against_python():
 
 def test_bad_about_raises():
     with pytest.raises(ValueError, match="about"):
-        lepp.group_second_moments(jnp.zeros((3, 2)), jnp.zeros((1, 3), jnp.int32),
-                                  jnp.zeros(1, jnp.int32), 1, about="corner")
+        lepp.kernels.group_second_moments(jnp.zeros((3, 2)), jnp.zeros((1, 3), jnp.int32),
+                                          jnp.zeros(1, jnp.int32), 1, about="corner")
 
 
 def _objective(tri, group, boundary, G, w):
     tris = jnp.asarray(tri.triangles)
 
     def f(points):
-        geo = lepp.group_geometry(points, tris, group, boundary, num_groups=G)
+        geo = lepp.kernels.group_geometry(points, tris, group, boundary, num_groups=G)
         return (jnp.sum(w[0] * geo.area ** 2) + jnp.sum(w[1] * geo.centroid[:, 0] * geo.centroid[:, 1])
                 + jnp.sum(w[2] * geo.perimeter) + jnp.sum(w[3] * geo.moments)
                 + jnp.sum(w[4] * geo.central_moments))
@@ -197,7 +199,7 @@ def test_grad_matches_finite_differences(delaunay_case):
     tri, res = delaunay_case
     G = 16
     group = jnp.asarray(res.region)
-    boundary = lepp.is_frontier(jnp.asarray(res.labels))
+    boundary = lepp.kernels.is_frontier(jnp.asarray(res.labels))
     rng = np.random.default_rng(7)
     w = [jnp.asarray(rng.standard_normal((G,) + s)) for s in [(), (), (), (3,), (3,)]]
     f = jax.jit(_objective(tri, group, boundary, G, w))
@@ -214,10 +216,10 @@ def test_jacfwd_matches_finite_differences(delaunay_case):
     G = 16
     tris = jnp.asarray(tri.triangles)
     group = jnp.asarray(res.region)
-    boundary = lepp.is_frontier(jnp.asarray(res.labels))
+    boundary = lepp.kernels.is_frontier(jnp.asarray(res.labels))
 
     def f(points):
-        geo = lepp.group_geometry(points, tris, group, boundary, num_groups=G)
+        geo = lepp.kernels.group_geometry(points, tris, group, boundary, num_groups=G)
         return jnp.concatenate([geo.area[:, None], geo.centroid, geo.perimeter[:, None],
                                 geo.moments, geo.central_moments], axis=1)
 
@@ -237,16 +239,16 @@ def test_labels_computed_inside_are_constants(delaunay_case):
     w = jnp.asarray(np.random.default_rng(1).standard_normal(G))
 
     def inside(points):
-        region, frontier = lepp.grouping_from_points(points, tris, tw, valid)
-        geo = lepp.group_geometry(points, tris, region, frontier, num_groups=G)
+        region, frontier = lepp.kernels.grouping_from_points(points, tris, tw, valid)
+        geo = lepp.kernels.group_geometry(points, tris, region, frontier, num_groups=G)
         return jnp.sum(w * geo.area ** 2) + jnp.sum(w * geo.perimeter)
 
-    fixed = _objective(tri, jnp.asarray(res.region), lepp.is_frontier(jnp.asarray(res.labels)), G,
+    fixed = _objective(tri, jnp.asarray(res.region), lepp.kernels.is_frontier(jnp.asarray(res.labels)), G,
                        [w, 0.0, w, 0.0, 0.0])
     x = jnp.asarray(tri.points)
-    region, frontier = lepp.grouping_from_points(x, tris, tw, valid)
+    region, frontier = lepp.kernels.grouping_from_points(x, tris, tw, valid)
     np.testing.assert_array_equal(region, res.region)
-    np.testing.assert_array_equal(frontier, lepp.is_frontier(jnp.asarray(res.labels)))
+    np.testing.assert_array_equal(frontier, lepp.kernels.is_frontier(jnp.asarray(res.labels)))
     np.testing.assert_allclose(jax.jit(jax.grad(inside))(x), jax.jit(jax.grad(fixed))(x), rtol=1e-12)
 
 
@@ -256,11 +258,11 @@ def test_vmap_over_a_padded_stack(delaunay_case):
     rng = np.random.default_rng(4)
     pts = np.stack([tri.points, tri.points * 1.5 + rng.standard_normal(2)])
     group = jnp.asarray(np.stack([res.region, res.region]))
-    boundary = jnp.stack([lepp.is_frontier(jnp.asarray(res.labels))] * 2)
+    boundary = jnp.stack([lepp.kernels.is_frontier(jnp.asarray(res.labels))] * 2)
     tris = jnp.stack([jnp.asarray(tri.triangles)] * 2)
-    geo = jax.vmap(lambda p, t, g, b: lepp.group_geometry(p, t, g, b, num_groups=G))(pts, tris, group, boundary)
+    geo = jax.vmap(lambda p, t, g, b: lepp.kernels.group_geometry(p, t, g, b, num_groups=G))(pts, tris, group, boundary)
     for i in range(2):
-        one = lepp.group_geometry(pts[i], tri.triangles, res.region, boundary[i], num_groups=G)
+        one = lepp.kernels.group_geometry(pts[i], tri.triangles, res.region, boundary[i], num_groups=G)
         for a, b in zip(jax.tree.leaves(geo), jax.tree.leaves(one)):
             assert_close(a[i], b, rtol=1e-12, atol=1e-14, ulps=4)
     assert_close(geo.area[1], 2.25 * geo.area[0], rtol=1e-12)

@@ -23,6 +23,7 @@ import pytest
 from scipy.spatial import ConvexHull
 
 import lepp
+import lepp.studies
 
 # (offset, patch size): a 1 m patch at 4e6 (UTM northing), 1 km at 5e5 (UTM easting) and at 4e6
 CASES = [(4e6, 1.0), (5e5, 1000.0), (4e6, 1000.0)]
@@ -99,7 +100,7 @@ def test_quality_equals_that_at_the_origin(far):
     ref = _reference_areas(m0.points, m0.offsets, m0.vertices)
     assert (q.area > 0).all()
     np.testing.assert_allclose(q.area, ref, rtol=_rtol(q.area))
-    for k in lepp.METRICS:
+    for k in lepp.studies.METRICS:
         x, y = getattr(q, k), getattr(q0, k)
         assert x.dtype == y.dtype, k
         if x.dtype.kind == "f":

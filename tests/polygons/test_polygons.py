@@ -20,6 +20,8 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.kernels
+import lepp.polygons
 import reference as ref
 import triangulations as tg
 
@@ -328,8 +330,8 @@ def test_tree_walk_equals_the_jittable_polygon_walk(kind, n, repair):
     m = polygons(kind, n, repair)
     p = m.triangulation  # padded to a power of two, as `mesh` ran it
     T = p.num_triangles
-    w = lepp.polygon_walk(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(m.frontier),
-                          jnp.asarray(np.where(np.asarray(p.valid), m.polygon_of_triangle, T).astype(np.int32)))
+    w = lepp.polygons.polygon_walk(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(m.frontier),
+                                   jnp.asarray(np.where(np.asarray(p.valid), m.polygon_of_triangle, T).astype(np.int32)))
     assert int(w.error) == 0
     N = int(w.size)
     np.testing.assert_array_equal(np.asarray(w.offsets)[: m.num_polygons + 1], m.offsets)
@@ -353,7 +355,7 @@ def test_walks_start_after_the_longest_edge_of_their_root(kind, n, repair):
     tris = np.asarray(p.triangles)
     tw = ref.twins(tris)
     fr = m.frontier
-    longest = np.asarray(lepp.longest_edges(jnp.asarray(p.points), jnp.asarray(tris)))
+    longest = np.asarray(lepp.kernels.longest_edges(jnp.asarray(p.points), jnp.asarray(tris)))
     L = 3 * np.arange(T) + longest
     # a root: its L is a polygon edge, or the smaller triangle of a terminal pair (L across is the partner's L)
     roots = [t for t in range(T) if fr[L[t]] or (tw[L[t]] == L[tw[L[t]] // 3] and t < tw[L[t]] // 3)]
@@ -401,10 +403,10 @@ def test_corrupt_twins_raise_mesh_error(monkeypatch, threaded):
 
     tri = tg.padded(case("uniform", 400))
     T = int(np.asarray(tri.valid).sum())
-    longest = np.asarray(lepp.longest_edges(jnp.asarray(tri.points), jnp.asarray(tri.triangles)))
-    labels = np.asarray(lepp.edge_labels(jnp.asarray(longest), jnp.asarray(tri.twins)))
+    longest = np.asarray(lepp.kernels.longest_edges(jnp.asarray(tri.points), jnp.asarray(tri.triangles)))
+    labels = np.asarray(lepp.kernels.edge_labels(jnp.asarray(longest), jnp.asarray(tri.twins)))
     tw = np.asarray(tri.twins).copy()
-    parent = np.asarray(lepp.region_parents(jnp.asarray(longest), jnp.asarray(tri.twins)))
+    parent = np.asarray(lepp.kernels.region_parents(jnp.asarray(longest), jnp.asarray(tri.twins)))
     t = next(t for t in range(T) if labels[3 * t + (longest[t] + 1) % 3] == 0)
     c = next(c for c in range(T) if parent[c] != c and c != t and parent[c] != t)
     tw[3 * t + (longest[t] + 1) % 3] = 3 * c + longest[c]

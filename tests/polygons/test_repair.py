@@ -15,9 +15,11 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.kernels
 import reference as ref
 import triangulations as tg
-from lepp.polygons import _repair, _trees
+import lepp.polygons
+from lepp.polygons import _repair  # internals: candidates, runs, pinches, subtree areas, tip fans, choose_split
 from repair_checks import check_tip_choices, region_state_of, tip_setup
 
 
@@ -52,7 +54,7 @@ def test_cases_have_tips():
     total = 0
     for c in CASES:
         tri, p, labels, region, parent, frontier, area = region_state(*c)
-        total += len(_repair.find_tips(p.points, p.triangles, p.twins, frontier)[0])
+        total += len(lepp.polygons.find_tips(p.points, p.triangles, p.twins, frontier)[0])
     assert total > 40  # the brute-force comparisons below are not vacuous
 
 
@@ -63,7 +65,7 @@ def test_cases_have_tips():
 def test_find_tips_matches_reference(kind, n, seed):
     tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
     T = tri.num_triangles
-    tips, barrier = _repair.find_tips(p.points, p.triangles, p.twins, frontier)
+    tips, barrier = lepp.polygons.find_tips(p.points, p.triangles, p.twins, frontier)
     expected = ref.tips_of_frontier(tri.triangles, ref.is_frontier_label(labels[: 3 * T]), tri.num_points)
     np.testing.assert_array_equal(tips, expected)
     # the barrier half-edge leaves the tip, is an interior frontier edge, and both sides are one region
@@ -102,7 +104,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     # tips among the barrier half-edges' origins
     ptw = np.asarray(p.twins)
     tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
-    t2, b2 = _repair.find_tips(p.points, p.triangles, p.twins, frontier)
+    t2, b2 = lepp.polygons.find_tips(p.points, p.triangles, p.twins, frontier)
     np.testing.assert_array_equal(tips, t2)
     np.testing.assert_array_equal(bh, b2)
     # every vertex where a region has two fans (two frontier out-half-edges in it) is a pinch candidate
@@ -166,9 +168,9 @@ def test_subtree_areas_of_trees_are_those_of_the_forest(kind, n, seed):
     tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
     T = p.num_triangles
     pts, tris, twins = np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins).astype(np.int64)
-    longest = np.asarray(lepp.longest_edges(jnp.asarray(pts), jnp.asarray(tris)))
-    links = np.asarray(_trees.tree_links(jnp.asarray(tris), jnp.asarray(p.twins), jnp.asarray(longest),
-                                         jnp.asarray(frontier)))
+    longest = np.asarray(lepp.kernels.longest_edges(jnp.asarray(pts), jnp.asarray(tris)))
+    links = np.asarray(lepp.polygons.tree_links(jnp.asarray(tris), jnp.asarray(p.twins), jnp.asarray(longest),
+                                                jnp.asarray(frontier)))
     roots = np.flatnonzero((parent == np.arange(T)) & np.asarray(p.valid))
     roots = np.random.default_rng(seed).permutation(roots)[: max(1, roots.size // 2)]
     sub = _repair.subtree_areas_of_trees(links, pts, tris, twins, longest, frontier, roots)
@@ -252,8 +254,8 @@ def test_repair_matches_simulation(kind, n, seed, criterion):
 @pytest.mark.parametrize("kind,n,seed", CASES[:2])
 def test_repair_none_cuts_nothing(kind, n, seed):
     tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
-    rr = _repair.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins).astype(np.int64),
-                                 frontier, np.asarray(p.valid), parent, region, "none")
+    rr = lepp.polygons.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins).astype(np.int64),
+                                       frontier, np.asarray(p.valid), parent, region, "none")
     assert rr.cut_half_edges.size == 0
     np.testing.assert_array_equal(rr.parent, parent)
     T = tri.num_triangles
@@ -263,8 +265,8 @@ def test_repair_none_cuts_nothing(kind, n, seed):
 def test_repair_barriers_rejects_unknown_criterion():
     tri, p, labels, region, parent, frontier, area = region_state(*CASES[0])
     with pytest.raises(ValueError, match="criterion"):
-        _repair.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins),
-                                frontier, np.asarray(p.valid), parent, region, "largest")
+        lepp.polygons.repair_barriers(np.asarray(p.points), np.asarray(p.triangles), np.asarray(p.twins),
+                                      frontier, np.asarray(p.valid), parent, region, "largest")
 
 
 # --- a polygon touching itself at a vertex without a barrier edge (a pinch) ---------

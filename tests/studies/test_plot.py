@@ -19,6 +19,7 @@ import triangle as tr  # noqa: E402
 from matplotlib.collections import LineCollection, PathCollection, PolyCollection  # noqa: E402
 
 import lepp  # noqa: E402
+import lepp.studies  # noqa: E402
 import reference as ref  # noqa: E402
 import triangulations as tg  # noqa: E402
 
@@ -156,13 +157,13 @@ def test_adjacency_and_colouring_helpers():
     g = np.arange(16).reshape(4, 4)
     quads = [[g[i, j], g[i, j + 1], g[i + 1, j + 1], g[i + 1, j]] for i in range(3) for j in range(3)]
     off = np.arange(0, 37, 4)
-    pairs = lepp.polygon_adjacency(off, np.concatenate(quads))
+    pairs = lepp.studies.polygon_adjacency(off, np.concatenate(quads))
     want = {(min(a, b), max(a, b)) for a in range(9) for b in range(9)
             if a != b and (abs(a - b) == 3 or (abs(a - b) == 1 and a // 3 == b // 3))}
     assert {tuple(p) for p in pairs.tolist()} == want and len(pairs) == 12
-    col = lepp.neighbour_colouring(9, pairs)
+    col = lepp.studies.neighbour_colouring(9, pairs)
     assert all(col[a] != col[b] for a, b in want)
-    assert lepp.neighbour_colouring(0, pairs[:0]).shape == (0,)
+    assert lepp.studies.neighbour_colouring(0, pairs[:0]).shape == (0,)
 
 
 @pytest.mark.slow
@@ -181,7 +182,7 @@ def test_hundred_thousand_polygons_draw(tmp_path):
 
 
 def test_lepp_plot_command(tmp_path, capsys):
-    from lepp.cli._main import main
+    from lepp.cli import main
 
     poly = os.path.join(DATA, "A.poly")
     out = tmp_path / "a.png"

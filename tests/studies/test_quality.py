@@ -16,6 +16,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 import lepp
+import lepp.studies
 import reference as ref
 import triangulations as tg
 from precision import assert_close, isclose
@@ -92,13 +93,13 @@ def test_rotation_translation_scaling(name):
     rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
     q0 = lepp.polygon_quality(*csr([p]))
     q1 = lepp.polygon_quality(*csr([(p @ rot.T) * 3.0 + np.array([1e3, -2e3])]))
-    for k in lepp.METRICS:
+    for k in lepp.studies.METRICS:
         a, b = getattr(q0, k)[0], getattr(q1, k)[0]
         scale = {"area": 9.0, "perimeter": 3.0}.get(k, 1.0)
         assert isclose(b, a * scale, rtol=1e-8, atol=1e-9), (k, a, b)
     # a vertex list starting elsewhere: the same polygon
     q2 = lepp.polygon_quality(*csr([np.roll(p, 3, axis=0)]))
-    for k in lepp.METRICS:
+    for k in lepp.studies.METRICS:
         assert isclose(getattr(q2, k)[0], getattr(q0, k)[0], rtol=1e-10, atol=1e-12)
 
 
@@ -219,12 +220,12 @@ def test_kernel_of_special_shapes_against_linear_programming():
 
 def test_kernel_areas_directly():
     pts, off, verts = csr([SHAPES["L"], SHAPES["comb"], SHAPES["square"]])
-    area, nonempty = lepp.kernel_areas(pts, off, verts)
+    area, nonempty = lepp.studies.kernel_areas(pts, off, verts)
     np.testing.assert_allclose(area, [1.0, 0.0, 4.0], atol=1e-9)
     np.testing.assert_array_equal(nonempty, [True, False, True])
-    area, nonempty = lepp.kernel_areas(pts, off, verts, which=np.array([2]))
+    area, nonempty = lepp.studies.kernel_areas(pts, off, verts, which=np.array([2]))
     np.testing.assert_allclose(area, [4.0])
-    assert lepp.kernel_areas(pts, off, verts, which=np.zeros(0, int))[0].shape == (0,)
+    assert lepp.studies.kernel_areas(pts, off, verts, which=np.zeros(0, int))[0].shape == (0,)
 
 
 def test_large_polygons_and_summary():
@@ -237,7 +238,7 @@ def test_large_polygons_and_summary():
     assert np.isclose(q.kernel_ratio[0], pentagon_like, rtol=1e-7)
     np.testing.assert_allclose(q.kernel_ratio[1:], 1 / 3, rtol=1e-9)
     s = q.summary()
-    assert list(s) == list(lepp.METRICS)
+    assert list(s) == list(lepp.studies.METRICS)
     assert s["num_edges"] == {"min": 6.0, "mean": (200 + 50 * 6) / 51, "max": 200.0}
     assert np.isclose(s["star_shaped"]["mean"], 1.0)
 
@@ -263,11 +264,11 @@ def test_text_report_and_histograms():
     np.testing.assert_allclose([float(x) for x in row.split()[1:]], [3, np.mean([len(SHAPES[n]) for n in names]), 12],
                                rtol=1e-5)
     hist = q.report(hist=True, bins=4, width=10).split("\n\n")
-    assert len(hist) == 1 + len(lepp.METRICS)
+    assert len(hist) == 1 + len(lepp.studies.METRICS)
     for block in hist[1:]:
         lines = block.splitlines()
         assert sum(int(line.split()[-1]) for line in lines[1:]) == len(names), lines[0]
-    convex = hist[1 + list(lepp.METRICS).index("convex")].splitlines()
+    convex = hist[1 + list(lepp.studies.METRICS).index("convex")].splitlines()
     assert [line.split()[0] for line in convex[1:]] == ["0", "1"] and int(convex[2].split()[-1]) == 3  # square, triangle, straight
     with pytest.raises(ValueError):
         q.report(hist=True, bins=0)
@@ -280,7 +281,7 @@ def test_lepp_quality_command(tmp_path, capsys):
     import matplotlib.pyplot as plt
     import triangle as tr
 
-    from lepp.cli._main import main
+    from lepp.cli import main
 
     poly = os.path.join(os.path.dirname(tr.__file__), "data", "face.poly")
     png, js = tmp_path / "q.png", tmp_path / "q.json"
@@ -290,7 +291,7 @@ def test_lepp_quality_command(tmp_path, capsys):
     m, _ = lepp.mesh_domain(poly, min_angle=25)
     q = lepp.polygon_quality(m)
     assert out.splitlines()[0] == f"{m.num_polygons} polygons"
-    assert "isoperimetric" in out and out.count("\n\n") == len(lepp.METRICS)
+    assert "isoperimetric" in out and out.count("\n\n") == len(lepp.studies.METRICS)
     summary = json.loads(js.read_text())
     assert summary["polygons"] == m.num_polygons
     assert np.isclose(summary["kernel_ratio"]["mean"], q.kernel_ratio.mean())

@@ -13,13 +13,14 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.studies
 import reference as ref
 import triangulations as tg
 
 
 def row_of(points, triangles, repair="max-area"):
     tri = lepp.Triangulation.from_arrays(np.asarray(points, dtype=np.float64), np.asarray(triangles))
-    return lepp.table_row(lepp.mesh(tri.pad(64, 64), repair=repair))
+    return lepp.studies.table_row(lepp.mesh(tri.pad(64, 64), repair=repair))
 
 
 # --- hand-countable meshes ------------------------------------------------------
@@ -102,7 +103,7 @@ def test_polygon_convexity_hand_cases():
     # square; triangle 0-1-3 with a straight vertex (1, 1) on its long side; square with
     # a straight vertex (1, 0); a convex pentagon; a square dented at (0.5, 0.5) (reflex)
     offsets = np.cumsum([0] + [len(p) for p in polys])
-    got = lepp.polygon_convexity(pts, offsets, np.concatenate(polys))
+    got = lepp.studies.polygon_convexity(pts, offsets, np.concatenate(polys))
     np.testing.assert_array_equal(got, [True, True, True, True, False])
 
 
@@ -150,12 +151,12 @@ def reference_row(tri, m):
 
 @pytest.fixture(scope="module")
 def random_items():
-    return [lepp.Triangulation.from_points(lepp.random_points(n, seed))
+    return [lepp.Triangulation.from_points(lepp.studies.random_points(n, seed))
             for n, seed in [(50, 1), (100, 2), (200, 3), (300, 4)]]
 
 
 def test_table_rows_match_plain_loops(random_items):
-    rows = lepp.table_rows(random_items)
+    rows = lepp.studies.table_rows(random_items)
     assert sum(r["tips"] for r in rows) > 0, "precondition: some barrier-edge tips"
     for tri, r in zip(random_items, rows):
         m = lepp.mesh(tri.pad(2048, 1024))  # the union's bucket: one compiled shape
@@ -170,16 +171,16 @@ def test_table_rows_match_plain_loops(random_items):
 
 def test_union_equals_one_mesh_per_item(random_items):
     """The batched path (one disjoint union) gives, item by item, `table_row(lepp.mesh(item))`."""
-    rows = lepp.table_rows(random_items)
-    split = lepp.table_rows(random_items, max_union_triangles=1200)  # several unions
+    rows = lepp.studies.table_rows(random_items)
+    split = lepp.studies.table_rows(random_items, max_union_triangles=1200)  # several unions
     for tri, r, s in zip(random_items, rows, split):
-        assert r == lepp.table_row(lepp.mesh(tri.pad(2048, 1024)))
+        assert r == lepp.studies.table_row(lepp.mesh(tri.pad(2048, 1024)))
         assert s == r
 
 
 def test_table_rows_rejects_non_triangulations():
     with pytest.raises(ValueError, match="not a lepp.Triangulation"):
-        lepp.table_rows([np.zeros((3, 2))])
+        lepp.studies.table_rows([np.zeros((3, 2))])
 
 
 # --- the table and its outputs ----------------------------------------------------
@@ -202,7 +203,7 @@ def test_table_mean_and_sd(small_table):
             mu = sum(x) / 3
             assert s[k]["sd"] == pytest.approx(math.sqrt(sum((v - mu) ** 2 for v in x) / 2))
         for seed, r in zip(t.seeds[0], runs):  # the points of each seed, triangulated again
-            assert r["triangles"] == lepp.Triangulation.from_points(lepp.random_points(n, seed)).num_triangles
+            assert r["triangles"] == lepp.Triangulation.from_points(lepp.studies.random_points(n, seed)).num_triangles
             assert r["cells_per_polygon"] == pytest.approx(n / r["polygons"])
 
 
@@ -249,7 +250,7 @@ def test_stats_table_rejects_bad_arguments(kwargs, match):
 
 def test_paper_table_columns():
     """The transcribed paper rows are self-consistent: ratios = counts / polygons, edges = triangles + 2."""
-    for r in lepp.PAPER_TABLE1:
+    for r in lepp.studies.PAPER_TABLE1:
         assert r["sites_per_polygon"] == pytest.approx(r["sites"] / r["polygons"], abs=0.006)
         assert r["triangles_per_polygon"] == pytest.approx(r["triangles"] / r["polygons"], abs=0.006)
         assert r["edges_per_polygon"] == pytest.approx(r["triangles_per_polygon"] + 2, abs=1e-9)
@@ -292,7 +293,7 @@ def band(key: str, n: int = 10_000, seeds: int = 4) -> tuple[float, float]:
 
 def test_ratios_at_1e4_inside_band_from_larger_runs():
     seeds = [101, 102, 103, 104]  # not the seeds the band came from
-    rows = lepp.table_rows([lepp.Triangulation.from_points(lepp.random_points(10_000, s)) for s in seeds])
+    rows = lepp.studies.table_rows([lepp.Triangulation.from_points(lepp.studies.random_points(10_000, s)) for s in seeds])
     for key in LARGE_RUNS:
         mean = float(np.mean([r[key] for r in rows]))
         lo, hi = band(key, 10_000, len(seeds))
@@ -321,7 +322,7 @@ def test_figure7_example_writes_a_png(tmp_path):
 
 def test_lepp_stats_command(tmp_path, monkeypatch, capsys):
     """`lepp stats` through the command registry: table on stdout, files written, bad input -> status 2."""
-    cli = pytest.importorskip("lepp.cli._main")
+    cli = pytest.importorskip("lepp.cli")
     monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
     out = tmp_path / "t.csv"
     md = tmp_path / "t.md"

@@ -7,6 +7,7 @@ import pytest
 from scipy.spatial import ConvexHull
 
 import lepp
+import lepp.studies
 import reference as ref
 
 
@@ -58,7 +59,7 @@ def test_random_cells_cover_domain_and_hold_their_nearest_points(domain, n, seed
     a = c.areas()
     assert (a > 0).all(), "counter-clockwise, non-empty"
     np.testing.assert_allclose(a.sum(), area, rtol=1e-12)
-    assert lepp.polygon_convexity(c.points, c.offsets, c.vertices).all()
+    assert lepp.studies.polygon_convexity(c.points, c.offsets, c.vertices).all()
     assert (c.sizes >= 3).all()
     # every corner lies in the domain
     dom = c.domain
@@ -86,7 +87,7 @@ def test_mean_edges_per_cell_is_near_six():
 
 def test_explicit_convex_domain_clockwise_is_reoriented():
     sites = np.random.default_rng(4).random((50, 2)) * 0.8 + 0.1
-    cw = lepp.unit_square()[::-1]
+    cw = lepp.studies.unit_square()[::-1]
     c = lepp.voronoi_cells(sites, cw)
     np.testing.assert_allclose(c.areas().sum(), 1.0)
     assert ref.shoelace(c.domain) > 0
