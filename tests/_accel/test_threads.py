@@ -1,47 +1,161 @@
-"""The host-thread helpers (`lepp._accel._threads`): results, exceptions, and the switch that turns threads off."""
+"""The host-thread helpers (`lepp._accel`): the switch that turns threads off, results, exceptions.
 
+Every expectation here is fixed by the test, not recomputed the way the code
+does it: the usable CPUs are set through `os.sched_getaffinity` (or
+`os.cpu_count` where that does not exist) and `LEPP_NO_THREADS` through the
+environment, whatever the machine has; "in a second thread" means run by
+another thread than the caller's, at the same time as the caller's work (a
+barrier that only opens when both run at once).
+"""
+
+import os
 import threading
+import time
 
 import pytest
 
-from lepp._accel._threads import Beside, side_by_side, threads_allowed
+from lepp._accel import THREAD_MIN_WORK, Beside, side_by_side, threads_allowed, threads_pay_off
+
+TIMEOUT = 10.0  # seconds a barrier waits before it counts as "not side by side"
 
 
-def test_side_by_side_returns_results_in_order_and_uses_a_second_thread(monkeypatch):
+@pytest.fixture(autouse=True)
+def _no_switch_from_outside(monkeypatch):
     monkeypatch.delenv("LEPP_NO_THREADS", raising=False)
-    if not threads_allowed():
-        pytest.skip("one usable CPU: no second thread by design")
-    names = side_by_side([lambda: threading.current_thread().name, lambda: threading.current_thread().name], True)
-    assert names[0] == threading.current_thread().name and names[1] != names[0]
-    assert side_by_side([lambda: 1, lambda: 2, lambda: 3], True) == [1, 2, 3]
-    assert side_by_side([lambda: 1, lambda: 2], False) == [1, 2]
+
+
+def cpus(monkeypatch, n: int) -> None:
+    """This process may run on `n` CPUs, as `os.sched_getaffinity` reports (the machine may have more)."""
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(n)), raising=False)
+
+
+def caller() -> int:
+    return threading.get_ident()
+
+
+# -- the switch -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n,expected", [(1, False), (2, True), (64, True)])
+def test_threads_allowed_follows_the_usable_cpus(monkeypatch, n, expected):
+    cpus(monkeypatch, n)
+    monkeypatch.setattr(os, "cpu_count", lambda: 64)  # the machine's count does not matter
+    assert threads_allowed() is expected
+
+
+@pytest.mark.parametrize("count,expected", [(None, False), (1, False), (2, True)])
+def test_without_an_affinity_the_cpu_count_decides(monkeypatch, count, expected):
+    monkeypatch.delattr(os, "sched_getaffinity", raising=False)  # as on macOS and Windows
+    monkeypatch.setattr(os, "cpu_count", lambda: count)
+    assert threads_allowed() is expected
+
+
+@pytest.mark.parametrize("value,expected", [(None, True), ("", True), ("0", True), ("1", False), ("yes", False)])
+def test_lepp_no_threads_turns_threads_off(monkeypatch, value, expected):
+    cpus(monkeypatch, 2)
+    if value is not None:
+        monkeypatch.setenv("LEPP_NO_THREADS", value)
+    assert threads_allowed() is expected
+
+
+def test_threads_pay_off_from_the_policy_threshold_and_only_where_allowed(monkeypatch):
+    monkeypatch.setitem(THREAD_MIN_WORK, "twins", 100)
+    cpus(monkeypatch, 2)
+    assert [threads_pay_off(w, "twins") for w in (0, 99, 100, 10**9)] == [False, False, True, True]
+    cpus(monkeypatch, 1)
+    assert not threads_pay_off(10**9, "twins")
+    with pytest.raises(KeyError):
+        threads_pay_off(10**9, "no such place")
+
+
+# -- side_by_side and Beside ----------------------------------------------------------------
+
+
+def test_side_by_side_runs_the_others_in_threads_at_the_same_time(monkeypatch):
+    cpus(monkeypatch, 2)
+    meet = threading.Barrier(3, timeout=TIMEOUT)  # opens only while all three functions run at once
+
+    def fn(k):
+        meet.wait()
+        return k, caller()
+
+    out = side_by_side([lambda: fn(0), lambda: fn(1), lambda: fn(2)], True)
+    assert [k for k, _ in out] == [0, 1, 2]
+    assert out[0][1] == caller()  # the first in the caller
+    assert len({out[0][1], out[1][1], out[2][1]}) == 3  # each other one in a thread of its own
+
+
+@pytest.mark.parametrize("why", ["threaded=False", "one CPU", "LEPP_NO_THREADS=1"])
+def test_side_by_side_without_threads_runs_all_in_the_caller_in_order(monkeypatch, why):
+    cpus(monkeypatch, 1 if why == "one CPU" else 2)
+    if why == "LEPP_NO_THREADS=1":
+        monkeypatch.setenv("LEPP_NO_THREADS", "1")
+    ran = []
+
+    def fn(k):
+        ran.append(k)
+        return 10 * k, caller()
+
+    out = side_by_side([lambda: fn(0), lambda: fn(1), lambda: fn(2)], why != "threaded=False")
+    assert ran == [0, 1, 2]
+    assert out == [(0, caller()), (10, caller()), (20, caller())]
+
+
+def test_beside_runs_while_the_caller_goes_on(monkeypatch):
+    cpus(monkeypatch, 2)
+    started, release = threading.Event(), threading.Event()
+
+    def fn():
+        started.set()
+        assert release.wait(TIMEOUT)
+        return caller()
+
+    b = Beside(fn, threaded=True)
+    assert started.wait(TIMEOUT), "fn did not start before result() was asked for"
+    release.set()
+    assert b.result() != caller()
+
+
+@pytest.mark.parametrize("cpu_count,threaded", [(2, False), (1, True)])
+def test_unthreaded_work_runs_in_the_caller_only_when_asked_for(monkeypatch, cpu_count, threaded):
+    cpus(monkeypatch, cpu_count)
+    ran = []
+    b = Beside(lambda: ran.append(caller()) or "done", threaded=threaded)
+    b.wait()  # nothing to wait for: the work has not run
+    assert ran == []
+    assert b.result() == "done"
+    assert ran == [caller()]
 
 
 @pytest.mark.parametrize("threaded", [False, True])
-def test_exceptions_surface_at_result(threaded):
+def test_exceptions_surface_at_result(monkeypatch, threaded):
+    cpus(monkeypatch, 2)
+    where = []
+
     def boom():
+        where.append(caller())
         raise ValueError("from the second thread")
 
     b = Beside(boom, threaded)
+    b.wait()  # waiting does not raise
     with pytest.raises(ValueError, match="second thread"):
         b.result()
+    assert (where[0] != caller()) is threaded
     with pytest.raises(ValueError, match="second thread"):
         side_by_side([lambda: 1, boom], threaded)
 
 
-def test_unthreaded_work_runs_only_when_asked_for():
-    ran = []
-    b = Beside(lambda: ran.append(1), threaded=False)
-    b.wait()
-    assert ran == []
-    b.result()
-    assert ran == [1]
+def test_a_failing_first_function_still_waits_for_the_others(monkeypatch):
+    cpus(monkeypatch, 2)
+    finished = []
 
+    def slow():
+        time.sleep(0.2)
+        finished.append(True)
 
-def test_lepp_no_threads_turns_threads_off(monkeypatch):
-    monkeypatch.setenv("LEPP_NO_THREADS", "1")
-    assert not threads_allowed()
-    names = side_by_side([lambda: threading.current_thread().name, lambda: threading.current_thread().name], True)
-    assert names[0] == names[1] == threading.current_thread().name
-    monkeypatch.setenv("LEPP_NO_THREADS", "0")
-    assert threads_allowed() == (len(__import__("os").sched_getaffinity(0)) > 1)
+    def fail():
+        raise RuntimeError("first")
+
+    with pytest.raises(RuntimeError, match="first"):
+        side_by_side([fail, slow], True)
+    assert finished == [True]  # not left running against the caller's next work

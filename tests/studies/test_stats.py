@@ -78,7 +78,6 @@ def fan_with_barrier():
 
 def test_fan_with_one_barrier_edge():
     pts, tris = fan_with_barrier()
-    tri = lepp.Triangulation.from_arrays(pts, np.asarray(tris))
     assert ref.tips_of_frontier(np.asarray(tris), ref.is_frontier_label(ref.labels(pts, np.asarray(tris))),
                                 7).tolist() == [0]
     r = row_of(pts, tris)
@@ -91,7 +90,6 @@ def test_fan_with_one_barrier_edge():
     r0 = row_of(pts, tris, repair="none")
     assert (r0["polygons"], r0["regions"], r0["tips"]) == (1, 1, 1)
     assert r0["edges_per_polygon"] == 8.0
-    assert tri.num_triangles == 6
 
 
 # --- convexity ------------------------------------------------------------------

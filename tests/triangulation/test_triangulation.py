@@ -5,6 +5,9 @@ import pytest
 from scipy.spatial import ConvexHull, Delaunay
 
 import lepp
+import lepp.kernels
+import lepp.triangulation
+import reference as ref
 import triangulations as tg
 from precision import approx
 
@@ -107,7 +110,8 @@ def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threade
     """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack), linked
     in one thread or in two halves in two."""
     from lepp._accel import THREAD_MIN_WORK
-    from lepp.triangulation._triangulation import build_twins, twins_from_neighbors
+    from lepp.triangulation import build_twins
+    from lepp.triangulation._triangulation import twins_from_neighbors  # internal: the twins from given neighbours
 
     import triangle as tr
 
@@ -481,7 +485,7 @@ def test_pad_leaves_analysis_unchanged(dtype):
     tri = lepp.Triangulation.from_points(pts)
     T, V = tri.num_triangles, tri.num_points
     a = lepp.analyze(tri)
-    for nt, nv in ((256, None), (lepp.bucket_size(T), lepp.bucket_size(V))):
+    for nt, nv in ((256, None), (lepp.triangulation.bucket_size(T), lepp.triangulation.bucket_size(V))):
         p = tri.pad(nt, nv)
         assert p.num_triangles == nt and p.num_points == (V if nv is None else nv)
         assert p.points.dtype == dtype
@@ -503,24 +507,33 @@ def test_pad_to_smaller_size_is_an_error():
 
 
 def test_bucket_size():
-    assert lepp.bucket_size(1) == 64
-    assert lepp.bucket_size(64) == 64
-    assert lepp.bucket_size(65) == 128
-    assert lepp.bucket_size(1000) == 1024
-    assert lepp.bucket_size(5, minimum=4) == 8
-    assert lepp.bucket_size(4, minimum=1) == 4
+    assert lepp.triangulation.bucket_size(1) == 64
+    assert lepp.triangulation.bucket_size(64) == 64
+    assert lepp.triangulation.bucket_size(65) == 128
+    assert lepp.triangulation.bucket_size(1000) == 1024
+    assert lepp.triangulation.bucket_size(5, minimum=4) == 8
+    assert lepp.triangulation.bucket_size(4, minimum=1) == 4
 
 
 def test_triangulation_is_a_pytree():
     import jax
 
-    tri = lepp.Triangulation.from_points(np.random.default_rng(12).random((20, 2)))
-    leaves = jax.tree_util.tree_leaves(tri)
-    assert len(leaves) == 5
-    doubled = jax.tree_util.tree_map(lambda x: x, tri)
+    pts = np.random.default_rng(12).random((20, 2))
+    tri = lepp.Triangulation.from_points(pts)
+    assert len(jax.tree_util.tree_leaves(tri)) == 5
+    # a map over the leaves rebuilds a Triangulation with every field in its own place
+    doubled = jax.tree_util.tree_map(lambda x: x * 2 if np.asarray(x).dtype.kind == "f" else x, tri)
     assert isinstance(doubled, lepp.Triangulation)
-    area = jax.jit(lambda t: lepp.triangle_areas(t.points, t.triangles).sum())(tri)
-    assert float(area) == approx(area, tri.area(), rel=1e-12)
+    np.testing.assert_array_equal(doubled.points, 2 * pts)
+    for name in ("triangles", "twins", "valid", "constrained"):
+        np.testing.assert_array_equal(getattr(doubled, name), getattr(tri, name), err_msg=name)
+    # jit takes it as an argument: the Delaunay triangles cover the convex hull (scipy's area), 4 times as
+    # large once doubled
+    area = jax.jit(lambda t: lepp.kernels.triangle_areas(t.points, t.triangles).sum())
+    hull = ConvexHull(pts).volume
+    a, a2 = area(tri), area(doubled)
+    assert float(a) == approx(a, hull, rel=1e-12)
+    assert float(a2) == approx(a2, 4 * hull, rel=1e-12)
 
 
 def test_overlap_crossing_boundaries():
@@ -540,6 +553,29 @@ def test_overlap_boundary_fan_beyond_full_turn():
         lepp.Triangulation.from_arrays(pts, tris)
 
 
+def boundary_loops(edges) -> list:
+    """The closed vertex loops of undirected `edges` in which every vertex has degree 2."""
+    nbrs = {}
+    for a, b in np.asarray(edges).tolist():
+        nbrs.setdefault(a, []).append(b)
+        nbrs.setdefault(b, []).append(a)
+    assert all(len(n) == 2 for n in nbrs.values()), "the boundary is not a set of simple loops"
+    loops, seen = [], set()
+    for start in nbrs:
+        if start in seen:
+            continue
+        loop, prev, v = [start], None, start
+        while True:
+            seen.add(v)
+            nxt = nbrs[v][0] if nbrs[v][0] != prev else nbrs[v][1]
+            if nxt == start:
+                break
+            loop.append(nxt)
+            prev, v = v, nxt
+        loops.append(loop)
+    return loops
+
+
 def test_valid_meshes_with_holes_pass_overlap_check():
     import triangle as tr
 
@@ -547,5 +583,19 @@ def test_valid_meshes_with_holes_pass_overlap_check():
     if sq is None:
         pytest.skip("triangle sample data unavailable")
     out = tr.triangulate(sq, "pq")
-    tri = lepp.Triangulation.from_arrays(out["vertices"], out["triangles"])
-    assert tri.num_triangles == len(out["triangles"])
+    pts = out["vertices"]
+    tri = lepp.Triangulation.from_arrays(pts, out["triangles"])  # the overlap check accepts the hole
+    check_valid(tri, pts)
+    assert tri_set(tri.triangles) == tri_set(out["triangles"])
+    # the boundary half-edges are Triangle's segments: the square and the circle around the hole
+    tris, tw = np.asarray(tri.triangles), np.asarray(tri.twins)
+    T = tri.num_triangles
+    h = np.flatnonzero(tw == 3 * T)
+    got = {frozenset((int(tris[k // 3, k % 3]), int(tris[k // 3, (k % 3 + 1) % 3]))) for k in h}
+    assert got == {frozenset(e) for e in out["segments"].tolist()}
+    loops = boundary_loops(out["segments"])
+    assert len(loops) == 2
+    # the area is the square's minus the hole's (shoelace of Triangle's boundary loops)
+    hole, outer = sorted(abs(ref.shoelace(pts[loop])) for loop in loops)
+    assert tri.area() == pytest.approx(outer - hole, rel=1e-12)
+    assert hole > 0.05 * outer
