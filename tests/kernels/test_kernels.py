@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import lepp
+import lepp.kernels
 import reference as ref
 import triangulations as tg
 from precision import approx, assert_close
@@ -42,23 +43,23 @@ def run_kernels(p: lepp.Triangulation):
     twins = jnp.asarray(p.twins)
     # the pipeline's decision (exact, host); the jittable kernel decides in the points' dtype
     longest = jnp.asarray(lepp.longest_edges_exact(p.points, p.triangles))
-    plain = lepp.longest_edges(pts, tris)
-    labels = lepp.edge_labels(longest, twins)
-    reg = lepp.find_regions(longest, twins, jnp.asarray(p.valid))
-    counts, verr = lepp.region_vertex_counts(pts, tris, twins, labels, reg.region)
-    start, ferr = lepp.fan_starts(twins, lepp.is_frontier(labels))
+    plain = lepp.kernels.longest_edges(pts, tris)
+    labels = lepp.kernels.edge_labels(longest, twins)
+    reg = lepp.kernels.find_regions(longest, twins, jnp.asarray(p.valid))
+    counts, verr = lepp.kernels.region_vertex_counts(pts, tris, twins, labels, reg.region)
+    start, ferr = lepp.kernels.fan_starts(twins, lepp.kernels.is_frontier(labels))
     out = dict(
         longest=longest,
         plain_longest=plain,
         labels=labels,
-        parent=reg.parent,  # the same links as lepp.region_parents (compared with the reference below)
+        parent=reg.parent,  # the same links as lepp.kernels.region_parents (compared with the reference below)
         region=reg.region,
         root=reg.root,
         num_regions=reg.num_regions,
         region_error=reg.error,
-        area=lepp.region_areas(pts, tris, reg.region),
-        perimeter=lepp.region_perimeters(pts, tris, labels, reg.region),
-        num_triangles=lepp.region_triangle_counts(reg.region),
+        area=lepp.kernels.region_areas(pts, tris, reg.region),
+        perimeter=lepp.kernels.region_perimeters(pts, tris, labels, reg.region),
+        num_triangles=lepp.kernels.region_triangle_counts(reg.region),
         num_vertices=counts,
         vertex_error=verr,
         fan_start=start,
@@ -193,12 +194,12 @@ def test_structured_grid_one_region_per_square(n, diagonals):
     np.testing.assert_allclose(res.perimeter, 4.0, rtol=1e-15)
     # labels: the diagonals are terminal, every other edge frontier, no boundary terminal
     lab = k["labels"][: 3 * T]
-    assert (lab == lepp.EdgeLabel.TERMINAL).sum() == 2 * squares
-    assert (lab == lepp.EdgeLabel.INTERNAL).sum() == 0
-    assert (lab == lepp.EdgeLabel.BOUNDARY_TERMINAL).sum() == 0
+    assert (lab == lepp.kernels.EdgeLabel.TERMINAL).sum() == 2 * squares
+    assert (lab == lepp.kernels.EdgeLabel.INTERNAL).sum() == 0
+    assert (lab == lepp.kernels.EdgeLabel.BOUNDARY_TERMINAL).sum() == 0
     # no barrier edges: no frontier edge has both sides in the same region
     tw = np.asarray(tri.twins)
-    fr = np.flatnonzero(np.isin(lab, (lepp.EdgeLabel.FRONTIER, lepp.EdgeLabel.BOUNDARY_TERMINAL)) & (tw < 3 * T))
+    fr = np.flatnonzero(np.isin(lab, (lepp.kernels.EdgeLabel.FRONTIER, lepp.kernels.EdgeLabel.BOUNDARY_TERMINAL)) & (tw < 3 * T))
     assert fr.size == 4 * (n - 1) * (n - 2)  # interior grid edges, both sides
     assert (region[fr // 3] != region[tw[fr] // 3]).all()
 
@@ -265,10 +266,10 @@ def test_grad_matches_finite_differences(quantity):
 
     if quantity == "area":
         def f(points):
-            return jnp.sum(w * lepp.region_areas(points, tris, region) ** 2)
+            return jnp.sum(w * lepp.kernels.region_areas(points, tris, region) ** 2)
     else:
         def f(points):
-            return jnp.sum(w * lepp.region_perimeters(points, tris, labels, region))
+            return jnp.sum(w * lepp.kernels.region_perimeters(points, tris, labels, region))
 
     x = np.asarray(p.points, dtype=np.float64)
     g = np.asarray(jax.grad(f)(jnp.asarray(x)))
@@ -283,7 +284,7 @@ def test_grad_matches_finite_differences(quantity):
 
 # --- pointer jumping and error codes ---------------------------------------
 
-first_marked = jax.jit(lepp.first_marked, static_argnames="rounds")
+first_marked = jax.jit(lepp.kernels.first_marked, static_argnames="rounds")
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 64, 65, 1000])
@@ -300,18 +301,18 @@ def test_first_marked_round_cap_too_small_sets_error():
     succ = jnp.asarray(np.minimum(np.arange(n) + 1, n - 1), dtype=jnp.int32)
     marked = jnp.asarray(np.arange(n) == n - 1)
     first, err = first_marked(succ, marked, rounds=1)  # inside jit: no exception
-    assert int(err) == lepp.NOT_CONVERGED
+    assert int(err) == lepp.kernels.NOT_CONVERGED
     first, err = first_marked(succ, marked, rounds=7)  # 2^7 >= 99 steps
     assert int(err) == 0
     first, err = first_marked(succ, marked, rounds=6)
-    assert int(err) == lepp.NOT_CONVERGED
+    assert int(err) == lepp.kernels.NOT_CONVERGED
 
 
 def test_first_marked_cycle_sets_error():
     n = 50
     succ = jnp.asarray((np.arange(n) + 1) % n, dtype=jnp.int32)
     _, err = first_marked(succ, jnp.zeros(n, bool))
-    assert int(err) == lepp.NOT_CONVERGED
+    assert int(err) == lepp.kernels.NOT_CONVERGED
     # a cycle with one marked element converges
     first, err = first_marked(succ, jnp.asarray(np.arange(n) == 7))
     assert int(err) == 0
@@ -332,7 +333,7 @@ def test_first_marked_random_forest_matches_reference():
     marked[-1] = False
     expected = ref.first_marked(succ, marked)
     first, err = first_marked(jnp.asarray(succ, jnp.int32), jnp.asarray(marked))
-    assert int(err) == lepp.NOT_CONVERGED
+    assert int(err) == lepp.kernels.NOT_CONVERGED
     ok = [i for i, e in enumerate(expected) if e is not None]
     np.testing.assert_array_equal(np.asarray(first)[ok], np.asarray(expected)[ok])
 
@@ -345,8 +346,8 @@ def test_corrupt_twins_give_error_codes_not_hangs():
     longest = jnp.zeros(3, jnp.int32)
     twins = np.full(9, 9, dtype=np.int32)
     twins[[0, 3, 6]] = [3, 6, 0]
-    reg = jax.jit(lepp.find_regions)(longest, jnp.asarray(twins), jnp.ones(3, bool))
-    assert int(reg.error) == lepp.NOT_CONVERGED
+    reg = jax.jit(lepp.kernels.find_regions)(longest, jnp.asarray(twins), jnp.ones(3, bool))
+    assert int(reg.error) == lepp.kernels.NOT_CONVERGED
     bad = lepp.Triangulation(pts, tris, twins, np.ones(3, bool), np.zeros(9, bool))
     with pytest.raises(lepp.KernelError, match="vertex counting: corrupt twins"):  # exact longest edges: no cycle
         lepp.analyze(bad)
@@ -355,5 +356,5 @@ def test_corrupt_twins_give_error_codes_not_hangs():
         [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5]], [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]]
     )
     tw = jnp.asarray(square.twins)
-    _, err = lepp.fan_starts(tw, tw >= tw.shape[0])  # only boundary edges frontier
+    _, err = lepp.kernels.fan_starts(tw, tw >= tw.shape[0])  # only boundary edges frontier
     assert int(err) == lepp.errors.ErrorCode.FAN_NOT_CLOSED
