@@ -1,3 +1,13 @@
+"""Tests by subject: one folder per subpackage of src/lepp (triangulation, kernels, analysis, batch,
+polygons, io, studies, cli, _accel).
+
+The shared helpers stay here at tests/ (`reference.py`, `triangulations.py`, `precision.py`,
+`repair_checks.py`) and are put on `sys.path` below, so every folder (and property_tests/) imports
+them by name. Test modules never import each other: what two of them share is a helper. The
+folders have no `__init__.py`, so pytest imports each test module by its file name: keep those
+names unique across folders.
+"""
+
 import os
 import sys
 
