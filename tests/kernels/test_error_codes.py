@@ -211,6 +211,8 @@ def test_batch_names_the_corrupt_item_and_each_failure(good):
     assert MSG[ErrorCode.CORRUPT_TWINS] in str(e.value)
 
 
-def test_analyze_names_the_stage_and_the_failure():
-    with pytest.raises(lepp.KernelError, match="^region pointer jumping: pointer jumping hit its round cap"):
+def test_analyze_names_the_stage_and_every_failure():
+    # the stages' codes are ORed (lepp.analysis.region_stages): every failure of the input is named
+    with pytest.raises(lepp.KernelError, match="^region analysis: pointer jumping hit its round cap") as e:
         lepp.analyze(_corrupt())
+    assert MSG[ErrorCode.CORRUPT_TWINS] in str(e.value)

@@ -349,7 +349,7 @@ def test_corrupt_twins_give_error_codes_not_hangs():
     reg = jax.jit(lepp.kernels.find_regions)(longest, jnp.asarray(twins), jnp.ones(3, bool))
     assert int(reg.error) == lepp.kernels.NOT_CONVERGED
     bad = lepp.Triangulation(pts, tris, twins, np.ones(3, bool), np.zeros(9, bool))
-    with pytest.raises(lepp.KernelError, match="vertex counting: corrupt twins"):  # exact longest edges: no cycle
+    with pytest.raises(lepp.KernelError, match="region analysis: corrupt twins"):  # exact longest edges: no cycle
         lepp.analyze(bad)
     # fans around an interior vertex with no frontier edge at all
     square = lepp.Triangulation.from_arrays(

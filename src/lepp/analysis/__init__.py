@@ -7,7 +7,16 @@ and exact arithmetic on the host for the few uncertain triangles);
 NumPy arrays trimmed to the number of regions.
 """
 
-from ._analysis import RegionAnalysis, analyze
+from ._analysis import RegionAnalysis, RegionArrays, analyze, labels_and_regions, region_stages
 from ._longest import decide_longest, filter_frame, longest_edges_exact
 
-__all__ = ["longest_edges_exact", "decide_longest", "filter_frame", "RegionAnalysis", "analyze"]
+__all__ = [
+    "longest_edges_exact",
+    "decide_longest",
+    "filter_frame",
+    "labels_and_regions",
+    "region_stages",
+    "RegionArrays",
+    "RegionAnalysis",
+    "analyze",
+]

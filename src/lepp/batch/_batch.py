@@ -35,17 +35,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from ..analysis import RegionAnalysis
-from ..errors import KernelError, combine, describe
-from ..analysis import longest_edges_exact
-from ..kernels import edge_labels, longest_edges
-from ..kernels import (
-    region_areas,
-    region_perimeters,
-    region_triangle_counts,
-    region_vertex_counts,
-)
-from ..kernels import find_regions
+from ..analysis import RegionAnalysis, RegionArrays, longest_edges_exact, region_stages
+from ..errors import KernelError, describe
+from ..kernels import longest_edges
 from ..triangulation import Triangulation, bucket_size
 
 __all__ = [
@@ -343,37 +335,6 @@ class TriangulationUnion:
 
 @jax.tree_util.register_dataclass
 @dataclasses.dataclass(frozen=True)
-class RegionArrays:
-    """Kernel outputs for triangulations of `T` slots; JAX arrays with leading batch axes `...`.
-
-    - `longest`: `(..., T)` int32, local index of every triangle's longest edge.
-    - `labels`: `(..., 3T)` int8, `EdgeLabel` of every half-edge.
-    - `region`: `(..., T)` int32 region ids (padding triangles: `T`).
-    - `root`: `(..., T)` int32, root triangle of every triangle's region.
-    - `num_regions`: `(...)` int32.
-    - `area`, `perimeter`: `(..., T)` float, per region (capacity `T`).
-    - `num_triangles`: `(..., T)` int32 per region.
-    - `num_vertices`: `(..., T)` int32 per region, or `None` if not asked for.
-    - `error`: `(...)` int32 `lepp.errors.ErrorCode` per item (per shard for
-      a union): the OR of the bits its kernels set (`find_regions`:
-      `POINTER_JUMPING_CAP`; `region_vertex_counts`: `CORRUPT_TWINS`,
-      `DUPLICATE_SEARCH_CAP`); non-zero means corrupt input.
-    """
-
-    longest: jax.Array
-    labels: jax.Array
-    region: jax.Array
-    root: jax.Array
-    num_regions: jax.Array
-    area: jax.Array
-    perimeter: jax.Array
-    num_triangles: jax.Array
-    num_vertices: jax.Array | None
-    error: jax.Array
-
-
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
 class UnionAnalysis:
     """`analyze_union` output: `arrays` (a `RegionArrays` with leading axis `S`)
     and `region_offsets` `(S, K + 1)` int32: item `k` of shard `s` owns regions
@@ -552,21 +513,11 @@ def _analyze(stack: Triangulation, mesh: Mesh | None, vertex_counts: bool, metho
     def run(f, *args):
         return _batched(f, mesh, method)(*args)
 
-    pts, tris, twins, valid = stack.points, stack.triangles, stack.twins, stack.valid
-    cut = run(_cut, twins, stack.constrained)
+    cut = run(_cut, stack.twins, stack.constrained)
     if longest is None:
-        longest = run(longest_edges, pts, tris)
-    labels = run(edge_labels, longest, cut)
-    reg = run(find_regions, longest, cut, valid)
-    area = run(region_areas, pts, tris, reg.region)
-    perim = run(region_perimeters, pts, tris, labels, reg.region)
-    ntri = run(region_triangle_counts, reg.region)
-    nver, error = None, reg.error
-    if vertex_counts:
-        nver, err = run(region_vertex_counts, pts, tris, twins, labels, reg.region)
-        error = run(combine, error, err)
-    return RegionArrays(longest, labels, reg.region, reg.root, reg.num_regions, area, perim, ntri,
-                        nver, error)
+        longest = run(longest_edges, stack.points, stack.triangles)
+    return region_stages(stack.points, stack.triangles, stack.twins, cut, stack.valid, longest,
+                         vertex_counts=vertex_counts, run=run)
 
 
 def analyze_stack(batch: TriangulationBatch, *, vertex_counts: bool = True,

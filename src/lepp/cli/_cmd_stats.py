@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._main import UI, _check_writable, command, stage_outputs
+from ._main import UI, check_writable, command, stage_outputs
 from ..studies import add_stats_arguments, stats_outputs, stats_report, table_from_args
 
 
@@ -25,7 +25,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 def stats(args: argparse.Namespace, ui: UI) -> int:
     for option in ("csv", "json", "markdown"):
         if getattr(args, option):  # fail before a long run, not after it
-            _check_writable(getattr(args, option), f"--{option}")
+            check_writable(getattr(args, option), f"--{option}")
     # ui.stream is the real stderr: main sends fd 2 through a filter while commands run
     table, seconds = table_from_args(args, stream=ui.stream)
     with stage_outputs() as stage:

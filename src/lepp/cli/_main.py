@@ -240,8 +240,6 @@ def check_writable(path: str, option: str) -> None:
         raise CLIError(f"{option} {path}: folder {folder} is not writable")
 
 
-_check_writable = check_writable  # older name
-
 
 @contextlib.contextmanager
 def stage_outputs() -> Iterator[Callable]:

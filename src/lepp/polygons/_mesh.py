@@ -15,10 +15,9 @@ from ._boundary import tree_walk
 from ._csr import CSRPolygons
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import per_half_edge
-from ..analysis import decide_longest
+from ..analysis import decide_longest, labels_and_regions
 from ..triangulation import normalization_exponent, scaled
-from ..kernels import edge_labels, is_frontier
-from ..kernels import find_regions
+from ..kernels import is_frontier
 from .._accel import Beside, threads_pay_off
 from ._repair import (Criterion, Repair, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
                       tips_at, vertex_runs)
@@ -131,8 +130,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     twins_np, valid_np = np.asarray(tri.twins), np.asarray(tri.valid)
     k = normalization_exponent(tri.points)  # the points' power-of-two scale (lepp.analysis.longest_edges_exact)
     longest_np, longest = decide_longest(tri.points, tri.triangles, tris, k)  # exactly, from float64
-    labels = edge_labels(longest, cut)
-    reg = find_regions(longest, cut, valid)
+    labels, reg = labels_and_regions(longest, cut, valid)
     frontier_j = _frontier(labels, valid)
     barrier_j, code_j = repair_candidates(tris, twins, frontier_j, reg.region)
     raise_on_error(reg.error, "region pointer jumping", MeshError)
