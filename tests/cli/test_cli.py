@@ -347,3 +347,14 @@ def test_demo(tmp_path, capsys):
     stats = json.loads((tmp_path / "out" / "stats.json").read_text())
     assert stats["polygons"] == m.num_polygons and f"polygons               {m.num_polygons}" in out
     assert stats["seconds"]["write_off"] >= 0 and stats["seed"] == 5
+
+
+def test_importing_lepp_starts_no_jax_backend():
+    """The `lepp` program forks its Triangle-file reader only because nothing before it starts
+    XLA: importing lepp and parsing the arguments must leave JAX's backends uninitialised (the
+    oracle is JAX's own private flag, read here in a test only)."""
+    code = ("import lepp, lepp.cli._main as m; m.build_parser().parse_args(['mesh', 'x.node', '-o', 'y.off']); "
+            "from jax._src import xla_bridge; print(xla_bridge.backends_are_initialized())")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "False"

@@ -12,9 +12,11 @@ a second busy thread, `np.fromstring` of a 1e6-point `.node` took 116 s
 instead of 0.55 s).
 
 The child is used only on Linux, for inputs of at least `min_triangles`
-triangles (env `LEPP_BACKGROUND_READ_MIN`, default 100000), and only while no
-JAX backend is initialized in this process (forking a running XLA runtime is
-unsafe). Otherwise, or if the child fails for any reason other than invalid
+triangles (env `LEPP_BACKGROUND_READ_MIN`, default 100000), and only in the
+`lepp` program's own process (`lepp.cli.main()` called without arguments),
+which reads its input before it runs any JAX computation: forking a running
+XLA runtime is unsafe, and an in-process `main(argv)` may run inside a
+program that has one. Otherwise, or if the child fails for any reason other than invalid
 input, the files are read here, after `work`. Invalid input raises the same
 `ValueError` as `Triangulation.from_triangle_files`.
 """
@@ -52,15 +54,8 @@ def _header(path: str, count: int) -> list[int] | None:
         return None
 
 
-def _can_fork() -> bool:
-    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
-        return False
-    try:
-        from jax._src import xla_bridge
-
-        return not xla_bridge.backends_are_initialized()
-    except (ImportError, AttributeError):
-        return False
+def _can_fork(fork: bool) -> bool:
+    return fork and sys.platform.startswith("linux") and hasattr(os, "fork")
 
 
 def _min_triangles() -> int:
@@ -144,7 +139,7 @@ _LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n
 
 
 def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None,
-                        vertex_text: bool = False):
+                        vertex_text: bool = False, *, fork: bool = False):
     """`Triangulation.from_triangle_files(node, ele=ele)`, overlapped with `work(T, V)`.
 
     **Arguments:** paths of the `.node` and `.ele` files; `work`: optional
@@ -152,7 +147,9 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     headers, run in this process while a forked child reads the files (its
     exceptions are ignored: it is meant for warm-ups); `vertex_text`: the
     child then also formats the OFF vertex lines of the points
-    (`lepp.io._text.off_vertex_chunks`) while this process goes on. The child is
+    (`lepp.io._text.off_vertex_chunks`) while this process goes on; `fork`:
+    whether this process may fork at all (only the `lepp` program itself,
+    which has started no JAX backend before it reads its input). The child is
     not used, and the files are read here, when it cannot be (module docs).
 
     **Returns:** `(triangulation, text)`: the validated `Triangulation`
@@ -160,7 +157,7 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     when no child formatted the text).
     """
     hn, he = _header(node, 4), _header(ele, 3)
-    if work is None or hn is None or he is None or he[0] < max(_min_triangles(), 1) or not _can_fork():
+    if work is None or hn is None or he is None or he[0] < max(_min_triangles(), 1) or not _can_fork(fork):
         return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
     V, T = hn[0], he[0]
     sizes = (16 * V, 12 * T, 12 * T)  # points (V, 2) float64, triangles (T, 3) int32, twins (3T,) int32

@@ -224,7 +224,8 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
                 raise CLIError(f"cannot read {path}: No such file or directory")
             # A .neigh beside them is not read: building the twins by sorting
             # edge keys gives the same arrays and is faster than parsing it.
-            tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text)
+            tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text,
+                                                        fork=getattr(args, "own_process", False))
             return tri, {"input": path, "triangulation": os.path.basename(ele)}
     return read_points(path), {"input": path, "triangulation": args.triangulator}
 
@@ -489,6 +490,7 @@ def _run(argv: list[str] | None) -> int:
     t_start = time.perf_counter()
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.own_process = argv is None  # the program itself: it may fork a reader (lepp.cli._background_read)
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_INPUT
