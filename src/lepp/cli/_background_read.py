@@ -31,8 +31,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..triangulation import COMMENT
-from ..triangulation import Triangulation
+from ..triangulation import COMMENT, Triangulation
 
 __all__ = ["read_triangle_files", "VertexText"]
 

@@ -14,10 +14,10 @@ from __future__ import annotations
 import argparse
 import os
 
-from ._main import UI, CLIError, check_writable, command, stage_outputs
-from ._domain import add_mesh_input_arguments, load_mesh_input
-from ._cmd_quality import figure_png
 from ..studies import METRICS
+from ._cmd_quality import figure_png
+from ._domain import add_mesh_input_arguments, load_mesh_input
+from ._main import UI, CLIError, check_writable, command, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

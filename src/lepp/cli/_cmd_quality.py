@@ -16,9 +16,9 @@ import io
 import json
 import os
 
-from ._main import UI, CLIError, check_writable, command, stage_outputs
-from ._domain import add_mesh_input_arguments, load_mesh_input
 from ..studies import METRICS
+from ._domain import add_mesh_input_arguments, load_mesh_input
+from ._main import UI, CLIError, check_writable, command, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

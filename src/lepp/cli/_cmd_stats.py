@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import argparse
 
-from ._main import UI, check_writable, command, stage_outputs
 from ..studies import add_stats_arguments, stats_outputs, stats_report, table_from_args
+from ._main import UI, check_writable, command, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:

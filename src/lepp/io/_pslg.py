@@ -23,9 +23,7 @@ import re
 
 import numpy as np
 
-from ..triangulation import normalization_exponent, scaled
-from ..triangulation import NodeIds, as_integers, read_node
-from ..triangulation import Triangulation, as_points
+from ..triangulation import NodeIds, Triangulation, as_integers, as_points, normalization_exponent, read_node, scaled
 
 __all__ = ["PSLG", "Domain", "read_poly", "write_poly", "triangulate_pslg", "mesh_domain"]
 

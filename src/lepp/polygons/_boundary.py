@@ -29,11 +29,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..errors import ErrorCode, combine, error_if
-from ..kernels import fan_starts
-from ..triangulation import next_half_edge
-from ..kernels import max_rounds
 from .._accel import side_by_side, threads_pay_off
+from ..errors import ErrorCode, combine, error_if
+from ..kernels import fan_starts, max_rounds
+from ..triangulation import next_half_edge
 from ._trees import subtree_sums, tree_levels
 
 __all__ = ["PolygonWalk", "walk_successors", "polygon_walk", "rank_walks", "tree_walk", "MULTIPLE_CYCLES"]

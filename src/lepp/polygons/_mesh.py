@@ -11,18 +11,25 @@ import time
 import jax
 import numpy as np
 
+from .._accel import Beside, threads_pay_off
+from ..analysis import decide_longest, labels_and_regions
+from ..errors import ErrorCode, MeshError, raise_on_error
+from ..kernels import is_frontier, per_half_edge
+from ..triangulation import Triangulation, fine_bucket_size, normalization_exponent, scaled
 from ._boundary import tree_walk
 from ._csr import CSRPolygons
-from ..errors import ErrorCode, MeshError, raise_on_error
-from ..kernels import per_half_edge
-from ..analysis import decide_longest, labels_and_regions
-from ..triangulation import normalization_exponent, scaled
-from ..kernels import is_frontier
-from .._accel import Beside, threads_pay_off
-from ._repair import (Criterion, Repair, mark_cuts, pinch_candidates, repair_barriers, repair_candidates, separate_remaining,
-                      tips_at, vertex_runs)
+from ._repair import (
+    Criterion,
+    Repair,
+    mark_cuts,
+    pinch_candidates,
+    repair_barriers,
+    repair_candidates,
+    separate_remaining,
+    tips_at,
+    vertex_runs,
+)
 from ._trees import cut_links, tree_links
-from ..triangulation import Triangulation, fine_bucket_size
 
 __all__ = ["PolygonMesh", "mesh"]
 

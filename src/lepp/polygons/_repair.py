@@ -41,13 +41,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..kernels import per_half_edge
-from ..triangulation import next_half_edge
-from ..analysis import longest_edges_exact
-from ..kernels import per_vertex_sums, many_runs, run_code
 from .._accel import side_by_side, threads_pay_off
+from ..analysis import longest_edges_exact
+from ..kernels import many_runs, per_half_edge, per_vertex_sums, run_code
+from ..triangulation import double_areas, next_half_edge
 from ._trees import subtree_sums, tree_levels, tree_links
-from ..triangulation import double_areas
 
 
 __all__ = ["Repair", "REPAIR_NAMES", "Criterion", "RepairResult", "find_tips", "repair_barriers", "separate_remaining", "mark_cuts", "find_pinches",

@@ -41,8 +41,7 @@ from typing import Callable, Iterable, Sequence
 import jax
 import numpy as np
 
-from ..polygons import PolygonMesh, mesh as build_mesh
-from ..polygons import REPAIR_NAMES, polygon_rings
+from ..polygons import REPAIR_NAMES, PolygonMesh, mesh as build_mesh, polygon_rings
 from ..triangulation import Triangulation, bucket_size
 from ._voronoi import voronoi_cells
 

@@ -20,9 +20,9 @@ from typing import Literal
 import jax
 import numpy as np
 
+from .._accel import Beside, aligned_copy, aligned_empty, padded, side_by_side, threads_pay_off
 from ._exact import fix_orientations, normalization_exponent, normalized_points, scaled
 from ._half_edges import next_half_edge, prev_half_edge
-from .._accel import Beside, aligned_copy, aligned_empty, padded, side_by_side, threads_pay_off
 
 __all__ = ["Triangulation"]
 
