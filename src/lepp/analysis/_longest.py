@@ -126,7 +126,7 @@ def decide_longest(points, triangles: np.ndarray, device_triangles: jax.Array,
     if not idx.size:
         return longest, longest_j
     t = triangles[idx]
-    p = np.asarray(points, dtype=np.float64)
+    p = np.asarray(points)  # the uncertain corners only are widened (scaled gives float64)
     longest[idx] = _exact_longest(scaled(p[:, 0][t], -k), scaled(p[:, 1][t], -k), t)
     return longest, jnp.asarray(longest)
 
