@@ -119,9 +119,10 @@ def fix_orientations(p: np.ndarray, triangles: np.ndarray, area2: np.ndarray) ->
     (`(3 + 16 u) u (|left| + |right|)`, `u = 2^-53`) the float sign may be
     wrong; there `area2` becomes the exact sign (-1.0, 0.0 or 1.0), computed
     with Python integers. With normalised points `|left| + |right| <= 8`, so
-    only triangles with `|area2| <= 2^-49` are looked at.
+    the bound is at most `24 u (1 + 16 u) < 2^-48`: only triangles with
+    `|area2| <= 2^-48` are looked at.
     """
-    cand = np.flatnonzero(np.abs(area2) <= 2.0**-49)
+    cand = np.flatnonzero(np.abs(area2) <= 2.0**-48)
     if not cand.size:
         return
     t = triangles[cand]
