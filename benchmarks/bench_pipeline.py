@@ -43,13 +43,20 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--repair", default="max-area")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads-off", default="", help="comma-separated places of lepp._accel.THREAD_MIN_WORK "
+                    "that run without their second thread (a same-run A/B of one device)")
     add_src_argument(ap)
     args = ap.parse_args()
     global lepp
     lepp = import_lepp(args.src)
+    for place in filter(None, args.threads_off.split(",")):
+        from lepp._accel import THREAD_MIN_WORK
+
+        THREAD_MIN_WORK[place.strip()] = float("inf")
     sizes = [int(float(s)) for s in args.sizes.split(",")]
     print(f"lepp {lepp.__version__} from {os.path.dirname(lepp.__file__)}, repair={args.repair}, "
-          f"median of {args.repeats}, load average {os.getloadavg()[0]:.2f}; times in ms")
+          f"median of {args.repeats}, load average {os.getloadavg()[0]:.2f}; times in ms"
+          + (f"; threads off: {args.threads_off}" if args.threads_off else ""))
     hdr = ("n", "triangle", "twins(sort)", "twins(neigh)", "compile+1st", "labels_regions", "repair",
            "boundary", "mesh total", "arrays->polygons")
     print(" ".join(f"{h:>14s}" for h in hdr))

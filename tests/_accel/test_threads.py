@@ -14,7 +14,7 @@ import time
 
 import pytest
 
-from lepp._accel import THREAD_MIN_WORK, Beside, side_by_side, threads_allowed, threads_pay_off
+from lepp._accel import THREAD_MIN_WORK, Beside, halves, side_by_side, threads_allowed, threads_pay_off
 
 TIMEOUT = 10.0  # seconds a barrier waits before it counts as "not side by side"
 
@@ -68,6 +68,29 @@ def test_threads_pay_off_from_the_policy_threshold_and_only_where_allowed(monkey
         threads_pay_off(10**9, "no such place")
 
 
+@pytest.fixture
+def place(monkeypatch):
+    """A place of the policy whose threads pay off from 100 items."""
+    monkeypatch.setitem(THREAD_MIN_WORK, "twins", 100)
+    return "twins"
+
+
+@pytest.mark.parametrize("n,work,cpu_count,expected", [
+    (1000, None, 2, [(0, 500), (500, 1000)]), (1001, None, 2, [(0, 500), (500, 1001)]),
+    (99, None, 2, [(0, 99)]), (1000, None, 1, [(0, 1000)]), (10, 100, 2, [(0, 5), (5, 10)]),
+    (1000, 99, 2, [(0, 1000)]),
+])
+def test_halves_split_only_where_threads_pay_off(monkeypatch, place, n, work, cpu_count, expected):
+    cpus(monkeypatch, cpu_count)
+    assert [(s.start, s.stop) for s in halves(n, place, work)] == expected
+
+
+def test_no_threads_switch_gives_one_slice(monkeypatch, place):
+    cpus(monkeypatch, 2)
+    monkeypatch.setenv("LEPP_NO_THREADS", "1")
+    assert [(s.start, s.stop) for s in halves(10**6, place)] == [(0, 10**6)]
+
+
 # -- side_by_side and Beside ----------------------------------------------------------------
 
 
@@ -79,29 +102,17 @@ def test_side_by_side_runs_the_others_in_threads_at_the_same_time(monkeypatch):
         meet.wait()
         return k, caller()
 
-    out = side_by_side([lambda: fn(0), lambda: fn(1), lambda: fn(2)], True)
+    out = side_by_side([lambda: fn(0), lambda: fn(1), lambda: fn(2)])
     assert [k for k, _ in out] == [0, 1, 2]
     assert out[0][1] == caller()  # the first in the caller
     assert len({out[0][1], out[1][1], out[2][1]}) == 3  # each other one in a thread of its own
 
 
-@pytest.mark.parametrize("why", ["threaded=False", "one CPU", "LEPP_NO_THREADS=1"])
-def test_side_by_side_without_threads_runs_all_in_the_caller_in_order(monkeypatch, why):
-    cpus(monkeypatch, 1 if why == "one CPU" else 2)
-    if why == "LEPP_NO_THREADS=1":
-        monkeypatch.setenv("LEPP_NO_THREADS", "1")
-    ran = []
-
-    def fn(k):
-        ran.append(k)
-        return 10 * k, caller()
-
-    out = side_by_side([lambda: fn(0), lambda: fn(1), lambda: fn(2)], why != "threaded=False")
-    assert ran == [0, 1, 2]
-    assert out == [(0, caller()), (10, caller()), (20, caller())]
+def test_side_by_side_of_one_function_runs_it_in_the_caller():
+    assert side_by_side([lambda: (7, caller())]) == [(7, caller())]
 
 
-def test_beside_runs_while_the_caller_goes_on(monkeypatch):
+def test_beside_runs_while_the_caller_goes_on(monkeypatch, place):
     cpus(monkeypatch, 2)
     started, release = threading.Event(), threading.Event()
 
@@ -110,17 +121,17 @@ def test_beside_runs_while_the_caller_goes_on(monkeypatch):
         assert release.wait(TIMEOUT)
         return caller()
 
-    b = Beside(fn, threaded=True)
+    b = Beside(fn, place, 100)
     assert started.wait(TIMEOUT), "fn did not start before result() was asked for"
     release.set()
     assert b.result() != caller()
 
 
-@pytest.mark.parametrize("cpu_count,threaded", [(2, False), (1, True)])
-def test_unthreaded_work_runs_in_the_caller_only_when_asked_for(monkeypatch, cpu_count, threaded):
+@pytest.mark.parametrize("cpu_count,work", [(2, 99), (1, 100)])
+def test_unthreaded_work_runs_in_the_caller_only_when_asked_for(monkeypatch, place, cpu_count, work):
     cpus(monkeypatch, cpu_count)
     ran = []
-    b = Beside(lambda: ran.append(caller()) or "done", threaded=threaded)
+    b = Beside(lambda: ran.append(caller()) or "done", place, work)
     b.wait()  # nothing to wait for: the work has not run
     assert ran == []
     assert b.result() == "done"
@@ -128,7 +139,7 @@ def test_unthreaded_work_runs_in_the_caller_only_when_asked_for(monkeypatch, cpu
 
 
 @pytest.mark.parametrize("threaded", [False, True])
-def test_exceptions_surface_at_result(monkeypatch, threaded):
+def test_exceptions_surface_at_result(monkeypatch, place, threaded):
     cpus(monkeypatch, 2)
     where = []
 
@@ -136,13 +147,13 @@ def test_exceptions_surface_at_result(monkeypatch, threaded):
         where.append(caller())
         raise ValueError("from the second thread")
 
-    b = Beside(boom, threaded)
+    b = Beside(boom, place, 100 if threaded else 0)
     b.wait()  # waiting does not raise
     with pytest.raises(ValueError, match="second thread"):
         b.result()
     assert (where[0] != caller()) is threaded
     with pytest.raises(ValueError, match="second thread"):
-        side_by_side([lambda: 1, boom], threaded)
+        side_by_side([lambda: 1, boom] if threaded else [boom])
 
 
 def test_a_failing_first_function_still_waits_for_the_others(monkeypatch):
@@ -157,5 +168,5 @@ def test_a_failing_first_function_still_waits_for_the_others(monkeypatch):
         raise RuntimeError("first")
 
     with pytest.raises(RuntimeError, match="first"):
-        side_by_side([fail, slow], True)
+        side_by_side([fail, slow])
     assert finished == [True]  # not left running against the caller's next work

@@ -375,15 +375,14 @@ def _threads(monkeypatch, on: bool) -> None:
     """Force the host's second threads (`lepp._accel._threads`) on for every input size, or off."""
     from lepp._accel import THREAD_MIN_WORK
 
-    for kind in ("tree walk", "tip fans", "pinch candidates"):
+    for kind in ("tree walk",):
         monkeypatch.setitem(THREAD_MIN_WORK, kind, 1 if on else 1 << 62)
 
 
 @pytest.mark.parametrize("repair", REPAIRS)
 @pytest.mark.parametrize("kind,n", [("uniform", 3000), ("ear", 100), ("constrained", 400)])
 def test_threads_change_nothing(monkeypatch, kind, n, repair):
-    """Large inputs walk two halves of the polygons in two threads, and list tip fans and pinch
-    candidates beside other repair work: the same mesh as one thread."""
+    """Large inputs walk two halves of the polygons in two threads: the same mesh as one thread."""
     out = []
     for on in (True, False):
         _threads(monkeypatch, on)

@@ -115,7 +115,7 @@ def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threade
 
     import triangle as tr
 
-    monkeypatch.setitem(THREAD_MIN_WORK, "twins", 1 if threaded else 1 << 62)
+    monkeypatch.setitem(THREAD_MIN_WORK, "twin links", 1 if threaded else 1 << 62)
     single = np.array([[0, 1, 2]], dtype=np.int32)
     np.testing.assert_array_equal(build_twins(single, 3), [3, 3, 3])
 
@@ -161,6 +161,7 @@ def _from_arrays_both_ways(monkeypatch, *args, **kw):
     out = []
     for threshold in (1, 1 << 62):
         monkeypatch.setitem(THREAD_MIN_WORK, "twins", threshold)
+        monkeypatch.setitem(THREAD_MIN_WORK, "twin links", threshold)
         try:
             out.append(lepp.Triangulation.from_arrays(*args, **kw))
         except ValueError as e:

@@ -7,7 +7,7 @@ every thread off.
 """
 
 from ._buffers import aligned_copy, aligned_empty, padded
-from ._threads import THREAD_MIN_WORK, Beside, side_by_side, threads_allowed, threads_pay_off
+from ._threads import THREAD_MIN_WORK, Beside, halves, side_by_side, threads_allowed, threads_pay_off
 
-__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "threads_allowed", "Beside", "side_by_side",
+__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "threads_allowed", "halves", "Beside", "side_by_side",
            "aligned_empty", "aligned_copy", "padded"]

@@ -14,15 +14,20 @@ from __future__ import annotations
 import os
 import threading
 
-__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "Beside", "side_by_side", "threads_allowed"]
+__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "halves", "Beside", "side_by_side", "threads_allowed"]
 
 #: The one threading policy: from how many items of work each place's second
 #: thread pays for itself (measured in docs/performance.md, "Threads"). Keys
-#: name the places: `Triangulation.from_arrays` building and linking twins
-#: beside its corner scan (triangles), the boundary tree walk in two halves
-#: (polygons), the repair's tip fans beside the subtree areas (tips), and
-#: `mesh` listing pinch candidates beside the tip repair (tips).
-THREAD_MIN_WORK = {"twins": 1 << 15, "tree walk": 1 << 13, "tip fans": 1 << 10, "pinch candidates": 1 << 10}
+#: name the places: `Triangulation.from_arrays` building twins beside its
+#: corner scan (triangles), linking the twin pairs in two halves
+#: (triangles), and the boundary tree walk in two halves (polygons). Each
+#: saves 19-26 % of its phase at 1e6 points (docs/performance.md); the
+#: repair's two threads saved under 10 % and were removed.
+THREAD_MIN_WORK = {
+    "twins": 1 << 15,
+    "twin links": 1 << 15,
+    "tree walk": 1 << 13,
+}
 
 
 def threads_allowed() -> bool:
@@ -35,21 +40,28 @@ def threads_allowed() -> bool:
         return (os.cpu_count() or 1) > 1
 
 
-def threads_pay_off(work: int, kind: str) -> bool:
-    """Whether the place `kind` (a key of `THREAD_MIN_WORK`) should use a second thread for `work` items."""
-    return work >= THREAD_MIN_WORK[kind] and threads_allowed()
+def threads_pay_off(work: int, place: str) -> bool:
+    """Whether `place` (a key of `THREAD_MIN_WORK`) should use a second thread for `work` items."""
+    return work >= THREAD_MIN_WORK[place] and threads_allowed()
+
+
+def halves(n: int, place: str, work: int | None = None) -> list[slice]:
+    """`n` items as one slice, or as two halves for two threads when `place` pays off for `work` (default `n`) items."""
+    if not threads_pay_off(n if work is None else work, place):
+        return [slice(0, n)]
+    return [slice(0, n // 2), slice(n // 2, n)]
 
 
 class Beside:
-    """`fn()` in a second thread while the caller goes on; `result()` joins it.
+    """`fn()` in a second thread while the caller goes on, when `place` pays off for `work` items; `result()` joins it.
 
-    With `threaded=False` (small inputs: a thread costs more than it saves)
-    `fn` runs at `result()` instead. Either way its exception surfaces there.
+    Otherwise (small inputs: a thread costs more than it saves) `fn` runs at
+    `result()` instead. Either way its exception surfaces there.
     """
 
-    def __init__(self, fn, threaded: bool):
+    def __init__(self, fn, place: str, work: int):
         self._fn, self._out, self._thread = fn, None, None
-        if threaded and threads_allowed():
+        if threads_pay_off(work, place):
             self._thread = threading.Thread(target=self._run, daemon=True)
             self._thread.start()
 
@@ -74,12 +86,25 @@ class Beside:
             self._thread.join()
 
 
-def side_by_side(fns, threaded: bool) -> list:
-    """`[f() for f in fns]`, the first in the caller and the others in threads when `threaded`."""
-    others = [Beside(f, threaded) for f in fns[1:]]
+def side_by_side(fns) -> list:
+    """`[f() for f in fns]`: the first in the caller, each other one in a thread of its own.
+
+    Callers pass one function per slice of `halves`, so there are several only
+    when the place's threads pay off.
+    """
+    others = [_Started(f) for f in fns[1:]]
     try:
         first = fns[0]()
     finally:
         for o in others:
             o.wait()
     return [first] + [o.result() for o in others]
+
+
+class _Started(Beside):
+    """`Beside` with the thread always started (the caller decided)."""
+
+    def __init__(self, fn):
+        self._fn, self._out = fn, None
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()

@@ -29,7 +29,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._accel import side_by_side, threads_pay_off
+from .._accel import halves, side_by_side
 from ..errors import ErrorCode, combine, error_if
 from ..kernels import fan_starts, max_rounds
 from ..triangulation import next_half_edge
@@ -203,17 +203,15 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     """
     T = links.shape[0]
     pairs = np.ascontiguousarray(links).view(np.int64)  # (T, 2): x | v << 32 for e1, e2
-    # two halves of the polygons, each walked by one thread (NumPy releases the GIL)
-    threaded = threads_pay_off(roots.size, "tree walk")
-    batches = np.array_split(roots.astype(np.int64), 2 if threaded else 1)
-    ups = side_by_side([lambda b=b: _tree_sizes(pairs, b, longest, twins, frontier, T) for b in batches], threaded)
+    batches = [roots[s].astype(np.int64) for s in halves(roots.size, "tree walk")]  # a thread each (lepp._accel)
+    ups = side_by_side([lambda b=b: _tree_sizes(pairs, b, longest, twins, frontier, T) for b in batches])
     offsets = np.zeros(roots.size + 1, np.int64)
     np.cumsum(np.concatenate([up[0] for up in ups]), out=offsets[1:])
     out = np.empty(int(offsets[-1]), np.int64)  # half-edge | vertex << 32
     poly_of = np.full(T, T, np.int32)
     firsts = np.cumsum([0] + [b.size for b in batches])
     side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, out, poly_of)
-                  for up, f in zip(ups, firsts)], threaded)
+                  for up, f in zip(ups, firsts)])
     seen = sum(up[-2] for up in ups)
     ok = all(up[-1] for up in ups) and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
     both = out.view(np.int32).reshape(-1, 2)

@@ -5,13 +5,13 @@ triangulation → labels → regions → repair (host) → boundary walk → pol
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 
 import jax
 import numpy as np
 
-from .._accel import Beside, threads_pay_off
 from ..analysis import decide_longest, labels_and_regions
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import is_frontier, per_half_edge
@@ -109,7 +109,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
     **Arguments:**
 
-    - `data`: a `Triangulation`, or `(V, 2)` points to Delaunay-triangulate.
+    - `data`: a `Triangulation`, or `(V, 2)` points (array-like) to Delaunay-triangulate.
     - `repair`: `"max-area"` (the paper's criterion, default), `"middle"`
       (the Polylla C++ criterion) or `"none"` (keep non-simple regions).
     - `triangulator`: `"triangle"` or `"scipy"`, for point input.
@@ -123,73 +123,115 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     """
     repair = Repair.parse(repair)
     times = {}
-    t0 = time.perf_counter()
-    tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
-    times["triangulate"] = time.perf_counter() - t0
-    user_tri, T_user = tri, tri.num_triangles
-    if pad:
-        T_pad, V_pad = fine_bucket_size(tri.num_triangles), fine_bucket_size(tri.num_points)
-        if (T_pad, V_pad) != (tri.num_triangles, tri.num_points):
-            tri = tri.pad(T_pad, V_pad)
+    with _timed(times, "triangulate"):  # phase 1
+        user_tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
+    tri = _padded(user_tri) if pad else user_tri
+    with _timed(times, "labels_regions"):  # phases 2-3, JAX kernels
+        st = _label_and_group(tri)
+    with _timed(times, "repair"):  # phase 5, host: cut the regions at their barrier-edge tips
+        rr, final, links = _repair(st, repair)
+    with _timed(times, "boundary"):  # phase 4, host: walk every polygon's tree of triangles
+        offsets, vertices, half_edges, poly = _walk(st, rr, final, links)
 
-    t0 = time.perf_counter()
-    pts, tris, twins, cut, valid = tri.device_arrays()
-    twins_np, valid_np = np.asarray(tri.twins), np.asarray(tri.valid)
-    k = normalization_exponent(tri.points)  # the points' power-of-two scale (lepp.analysis.longest_edges_exact)
-    longest_np, longest = decide_longest(tri.points, tri.triangles, tris, k)  # exactly, from float64
-    labels, reg = labels_and_regions(longest, cut, valid)
-    frontier_j = _frontier(labels, valid)
-    barrier_j, code_j = repair_candidates(tris, twins, frontier_j, reg.region)
-    raise_on_error(reg.error, "region pointer jumping", MeshError)
-    labels_np = np.asarray(labels)
-    region_np = np.asarray(reg.region)
-    parent_np = np.asarray(reg.parent)
-    times["labels_regions"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    points_np = scaled(tri.points, -k)  # the repair's areas, clear of overflow (exact scaling)
-    tris_np = np.asarray(tri.triangles)
-    frontier = np.asarray(frontier_j)
-    bars = np.flatnonzero(np.asarray(barrier_j))
-    # dispatched only now: run beside the region kernels, they slowed them (XLA:CPU runs them concurrently)
-    links_j = tree_links(tris, twins, longest, frontier_j)
-    runs_j = vertex_runs(pts, tris, code_j)  # on the device while the host repairs tips
-    found = tips_at(bars, tris_np, twins_np, frontier)
-    links = np.array(links_j)  # cut_links writes to it
-    # where pinches may be, beside the tip repair (a second thread, lepp._accel._threads)
-    pinch = Beside(lambda b=bars: pinch_candidates(*runs_j, b, tris_np),
-                   threads_pay_off(found[0].size if repair != "none" else 0, "pinch candidates"))
-    rr = repair_barriers(points_np, tris_np, twins_np, frontier, valid_np, parent_np, region_np, repair, found=found,
-                         links=links, longest=longest_np)
-    final = frontier.copy()
-    mark_cuts(final, twins_np, rr.cut_half_edges)
-    if repair != "none":  # barrier edges without tips, then pinches
-        rr = separate_remaining(rr, bars, pinch.result(), points_np, tris_np, twins_np, final, region_np)
-    parent_np = rr.parent
-    times["repair"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    cut_links(links, twins_np, longest_np, rr.cut_half_edges)
-    roots = np.flatnonzero(valid_np & (parent_np == np.arange(parent_np.shape[0])))
-    offsets, wv, wh, poly, ok = tree_walk(links, tris_np, longest_np, twins_np, final, roots, valid_np)
-    raise_on_error(0 if ok else ErrorCode.BROKEN_TREES, "boundary walk", MeshError)
-    P = roots.size
-    times["boundary"] = time.perf_counter() - t0
-
+    T = user_tri.num_triangles
+    P = offsets.size - 1
     tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)
     return PolygonMesh(
         points=np.asarray(user_tri.points),
         offsets=offsets,
-        vertices=wv,
-        half_edges=wh,
-        polygon_of_triangle=poly[:T_user],
-        region_of_triangle=region_np[:T_user],
-        labels=labels_np[: 3 * T_user],
-        frontier=final[: 3 * T_user],
+        vertices=vertices,
+        half_edges=half_edges,
+        polygon_of_triangle=poly[:T],
+        region_of_triangle=st.region[:T],
+        labels=st.labels[: 3 * T],
+        frontier=final[: 3 * T],
         tips=rr.tips,
         tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32),
         repair=repair.value,
-        num_regions=int(reg.num_regions),
+        num_regions=st.num_regions,
         triangulation=user_tri,
         timings=times,
     )
+
+
+@contextlib.contextmanager
+def _timed(times: dict, phase: str):
+    t0 = time.perf_counter()
+    yield
+    times[phase] = time.perf_counter() - t0
+
+
+def _padded(tri: Triangulation) -> Triangulation:
+    """`tri` padded to `fine_bucket_size` triangles and points (itself when already that size)."""
+    T_pad, V_pad = fine_bucket_size(tri.num_triangles), fine_bucket_size(tri.num_points)
+    return tri if (T_pad, V_pad) == (tri.num_triangles, tri.num_points) else tri.pad(T_pad, V_pad)
+
+
+@dataclasses.dataclass
+class _Stage:
+    """The triangulation and what phases 2-3 found, host (NumPy) and device (JAX) copies side by side."""
+
+    tri: Triangulation
+    k: int  # the points' power-of-two scale (`normalization_exponent`)
+    tris: np.ndarray  # (T, 3) int32
+    twins: np.ndarray  # (3T,) int32, real twins
+    valid: np.ndarray  # (T,) bool
+    longest: np.ndarray  # (T,) int32, decided exactly (lepp.analysis.longest_edges_exact)
+    labels: np.ndarray  # (3T,) int8
+    region: np.ndarray  # (T,) int32
+    parent: np.ndarray  # (T,) int32, region trees (`region_parents`)
+    num_regions: int
+    frontier: np.ndarray  # (3T,) bool, region borders
+    barriers: np.ndarray  # (B,) int64, barrier half-edges (`repair_candidates`)
+    device: dict  # the same as JAX arrays: pts, tris, twins, longest, frontier, code
+
+
+def _label_and_group(tri: Triangulation) -> _Stage:
+    """Longest edges (exactly), edge labels, regions and the repair's candidate half-edges."""
+    pts, tris, twins, cut, valid = tri.device_arrays()
+    k = normalization_exponent(tri.points)
+    longest_np, longest = decide_longest(tri.points, tri.triangles, tris, k)
+    labels, reg = labels_and_regions(longest, cut, valid)
+    frontier = _frontier(labels, valid)
+    barrier, code = repair_candidates(tris, twins, frontier, reg.region)
+    raise_on_error(reg.error, "region pointer jumping", MeshError)
+    return _Stage(
+        tri=tri, k=k, tris=np.asarray(tri.triangles), twins=np.asarray(tri.twins), valid=np.asarray(tri.valid),
+        longest=longest_np, labels=np.asarray(labels), region=np.asarray(reg.region),
+        parent=np.asarray(reg.parent), num_regions=int(reg.num_regions), frontier=np.asarray(frontier),
+        barriers=np.flatnonzero(np.asarray(barrier)),
+        device=dict(pts=pts, tris=tris, twins=twins, longest=longest, frontier=frontier, code=code),
+    )
+
+
+def _repair(st: _Stage, repair: Repair):
+    """Cut every region at its tips (`repair_barriers`), then the barrier edges without tips and the pinches.
+
+    **Returns:** `(rr, final, links)`: the `RepairResult`, the `(3T,)` bool
+    polygon borders after the cuts and the `(T, 4)` tree links before them.
+    """
+    d = st.device
+    # issued once the regions are on the host: run concurrently with the region kernels, they slowed them
+    links_j = tree_links(d["tris"], d["twins"], d["longest"], d["frontier"])
+    runs_j = vertex_runs(d["pts"], d["tris"], d["code"])
+    points = scaled(st.tri.points, -st.k)  # the repair's areas, clear of overflow (exact scaling)
+    found = tips_at(st.barriers, st.tris, st.twins, st.frontier)
+    links = np.array(links_j)  # cut_links writes to it
+    rr = repair_barriers(points, st.tris, st.twins, st.frontier, st.valid, st.parent, st.region, repair,
+                         found=found, links=links, longest=st.longest)
+    final = st.frontier.copy()
+    mark_cuts(final, st.twins, rr.cut_half_edges)
+    if repair != "none":
+        pinches = pinch_candidates(*runs_j, st.barriers, st.tris)
+        rr = separate_remaining(rr, st.barriers, pinches, points, st.tris, st.twins, final, st.region)
+    return rr, final, links
+
+
+def _walk(st: _Stage, rr, final: np.ndarray, links: np.ndarray):
+    """CSR polygons of the trees left by the cuts: `(offsets, vertices, half_edges, polygon_of_triangle)`."""
+    cut_links(links, st.twins, st.longest, rr.cut_half_edges)
+    parent = rr.parent
+    roots = np.flatnonzero(st.valid & (parent == np.arange(parent.shape[0])))
+    offsets, vertices, half_edges, poly, ok = tree_walk(links, st.tris, st.longest, st.twins, final, roots, st.valid)
+    raise_on_error(0 if ok else ErrorCode.BROKEN_TREES, "boundary walk", MeshError)
+    return offsets, vertices, half_edges, poly

@@ -41,7 +41,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .._accel import side_by_side, threads_pay_off
 from ..analysis import longest_edges_exact
 from ..kernels import many_runs, per_half_edge, per_vertex_sums, run_code
 from ..triangulation import double_areas, next_half_edge
@@ -409,11 +408,9 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
         longest = longest_edges_exact(points, triangles)
         links = np.asarray(tree_links(jnp.asarray(triangles), jnp.asarray(twins, dtype=jnp.int32), jnp.asarray(longest),
                                       jnp.asarray(frontier)))
-    # the candidate edges of the tips and the subtree areas of their trees, side by side (lepp._accel._threads)
-    sub, fans = side_by_side([
-        lambda: subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
-                                       np.unique(tree_roots(parent, barrier // 3))),
-        lambda: tip_fans(twins, parent, barrier)], threads_pay_off(tips.size, "tip fans"))
+    sub = subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
+                                 np.unique(tree_roots(parent, barrier // 3)))
+    fans = tip_fans(twins, parent, barrier)  # the candidate cut edges of every tip
     origin = triangles.reshape(-1)
     tip_tri = barrier // 3
     cuts = []

@@ -20,7 +20,7 @@ from typing import Literal
 import jax
 import numpy as np
 
-from .._accel import Beside, aligned_copy, aligned_empty, padded, side_by_side, threads_pay_off
+from .._accel import Beside, aligned_copy, aligned_empty, halves, padded, side_by_side
 from ._exact import fix_orientations, normalization_exponent, normalized_points, scaled
 from ._half_edges import next_half_edge, prev_half_edge
 
@@ -294,9 +294,7 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
         twins[h1] = h2
         twins[h2] = h1
 
-    # in two halves, two threads: from_arrays runs this beside its corner scan and joins in here
-    mid = same.size // 2
-    side_by_side([lambda: link(0, mid), lambda: link(mid, same.size)], threads_pay_off(nh // 3, "twins"))
+    side_by_side([lambda s=s: link(s.start, s.stop) for s in halves(same.size, "twin links", nh // 3)])
     return twins
 
 
@@ -590,7 +588,7 @@ class Triangulation:
         # given: right unless some are clockwise (none in Triangle's output, a
         # sample tells Qhull's apart)
         ccw_guess = bool((_signed_double_areas(geo, tris[:1024]) > 0).all())
-        guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), threads_pay_off(T if ccw_guess else 0, "twins"))
+        guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), "twins", T if ccw_guess else 0)
         try:
             area2, crossings = corner_scan(tris)
             tris, flipped = _orient_ccw(tris, area2)
