@@ -26,7 +26,7 @@ def stats(args: argparse.Namespace, ui: UI) -> int:
     for option in ("csv", "json", "markdown"):
         if getattr(args, option):  # fail before a long run, not after it
             check_writable(getattr(args, option), f"--{option}")
-    # ui.stream is the real stderr: main sends fd 2 through a filter while commands run
+    # ui.stream: lepp's own stderr (lepp.cli._xla_log)
     table, seconds = table_from_args(args, stream=ui.stream)
     with stage_outputs() as stage:
         for path, text in stats_outputs(table, args):

@@ -43,17 +43,16 @@ import argparse
 import contextlib
 import dataclasses
 import importlib
-import io
 import os
 import pkgutil
 import sys
-import tempfile
 import threading
 import time
 from typing import Callable, Iterator
 
 from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
+from ._xla_log import live_stderr, xla_log_filtered
 
 __all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments", "check_input", "load_input",
            "check_writable", "stage_outputs"]
@@ -98,11 +97,7 @@ class UI:
     def __init__(self, verbose: bool = False, quiet: bool = False, stream=None, delay: float = 1.0):
         self._owned = None
         if stream is None:
-            stream = sys.stderr
-            try:  # a stream of its own: stays live while `_filter_xla_log` holds fd 2
-                self._owned = stream = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
-            except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
-                pass
+            self._owned = stream = live_stderr()  # stays live while `xla_log_filtered` holds fd 2
         self.stream = stream
         self.verbose = verbose and not quiet
         tty = getattr(self.stream, "isatty", lambda: False)()
@@ -114,9 +109,9 @@ class UI:
         self._lock = threading.Lock()
 
     def close(self) -> None:
-        if self._owned is not None:
+        if self._owned is not None and self._owned is not sys.stderr:
             self._owned.close()
-            self._owned = None
+        self._owned = None
 
     def log(self, message: str) -> None:
         """A line on stderr, only with `--verbose`."""
@@ -403,42 +398,6 @@ def _enable_compilation_cache() -> bool:
     return True
 
 
-@contextlib.contextmanager
-def _filter_xla_log() -> Iterator[None]:
-    """Drop XLA's spurious `cpu_aot_loader` lines from stderr (fd 2) while the block runs.
-
-    Every executable loaded from JAX's persistent cache on CPU logs an
-    E-level "Target machine feature +prefer-no-gather is not supported on the
-    host machine" block (jax-ml/jax#38445, openxla/xla#44565: LLVM tuning
-    flags taken for CPU features); the executable still loads and runs. The
-    log threshold is read when jaxlib loads, before `main` runs, so fd 2 is
-    sent to a temporary file and everything else in it is passed on after.
-    """
-    try:
-        sys.stderr.flush()
-        saved = os.dup(2)
-    except (OSError, ValueError):
-        yield
-        return
-    sink = tempfile.TemporaryFile()
-    os.dup2(sink.fileno(), 2)
-    try:
-        yield
-    finally:
-        try:
-            sys.stderr.flush()
-        except (OSError, ValueError):
-            pass
-        os.dup2(saved, 2)
-        os.close(saved)
-        sink.seek(0)
-        kept = [line for line in sink.read().splitlines(keepends=True)
-                if not (b"cpu_aot_loader" in line and b"Target machine feature +prefer-no-" in line)]
-        sink.close()
-        if kept:
-            os.write(2, b"".join(kept))
-
-
 def _load_subcommand_modules() -> None:
     from .. import cli
 
@@ -501,7 +460,7 @@ def _run(argv: list[str] | None) -> int:
     from ..errors import KernelError
 
     try:
-        with _filter_xla_log() if cached else contextlib.nullcontext():
+        with xla_log_filtered() if cached else contextlib.nullcontext():
             return COMMANDS[args.command].run(args, ui) or 0
     except (CLIError, ValueError, OSError, KernelError) as e:  # MeshError is a KernelError
         msg = " ".join(str(e).split()) or type(e).__name__
