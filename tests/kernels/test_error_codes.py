@@ -52,8 +52,8 @@ def test_one_distinct_bit_per_failure_and_old_names_are_aliases():
     # the old module-level names, where they are exported, are the new flags (no longer colliding)
     assert lepp.NOT_CONVERGED is lepp.kernels.NOT_CONVERGED is ErrorCode.POINTER_JUMPING_CAP
     assert lepp.CORRUPT_TWINS is lepp.kernels.CORRUPT_TWINS is ErrorCode.CORRUPT_TWINS
-    assert lepp.MULTIPLE_CYCLES is lepp.polygons.MULTIPLE_CYCLES is ErrorCode.MULTIPLE_CYCLES
-    old = (lepp.kernels.NOT_CONVERGED, lepp.kernels.CORRUPT_TWINS, lepp.polygons.MULTIPLE_CYCLES)
+    assert lepp.MULTIPLE_CYCLES is lepp.kernels.MULTIPLE_CYCLES is ErrorCode.MULTIPLE_CYCLES
+    old = (lepp.kernels.NOT_CONVERGED, lepp.kernels.CORRUPT_TWINS, lepp.kernels.MULTIPLE_CYCLES)
     assert len({int(c) for c in old}) == 3
 
 
@@ -108,7 +108,7 @@ def test_fan_starts_without_frontier_around_a_vertex_sets_fan_not_closed():
     tw = jnp.asarray(_square().twins)
     _, err = lepp.kernels.fan_starts(tw, tw >= tw.shape[0])  # only the boundary edges are frontier
     _only(err, ErrorCode.FAN_NOT_CLOSED)  # its own bit, not the pointer-jumping one it used to share
-    _, err = lepp.polygons.walk_successors(tw, tw >= tw.shape[0])
+    _, err = lepp.kernels.walk_successors(tw, tw >= tw.shape[0])
     _only(err, ErrorCode.FAN_NOT_CLOSED)
     _, err = lepp.kernels.fan_starts(tw, jnp.ones(tw.shape[0], bool))
     assert _code(err) == 0
@@ -144,13 +144,13 @@ def test_polygon_walk_of_a_group_with_two_cycles_sets_multiple_cycles():
     tris, tw = jnp.asarray(two.triangles), jnp.asarray(two.twins)
     boundary = tw >= tw.shape[0]
     one_group = jnp.zeros(8, jnp.int32)  # both squares in group 0: its border is two cycles
-    walk = lepp.polygons.polygon_walk(tris, tw, jnp.ones(24, bool), jnp.arange(8, dtype=jnp.int32))
+    walk = lepp.kernels.polygon_walk(tris, tw, jnp.ones(24, bool), jnp.arange(8, dtype=jnp.int32))
     assert _code(walk.error) == 0  # every triangle its own group
     # every edge frontier (so every fan closes), all eight triangles one group: eight cycles
-    walk = lepp.polygons.polygon_walk(tris, tw, jnp.ones(24, bool), one_group)
+    walk = lepp.kernels.polygon_walk(tris, tw, jnp.ones(24, bool), one_group)
     _only(walk.error, ErrorCode.MULTIPLE_CYCLES)
     # boundary-only frontier: the fans around the two centres never close too; the OR keeps both
-    walk = lepp.polygons.polygon_walk(tris, tw, boundary, one_group)
+    walk = lepp.kernels.polygon_walk(tris, tw, boundary, one_group)
     assert _code(walk.error) == ErrorCode.MULTIPLE_CYCLES | ErrorCode.FAN_NOT_CLOSED
     with pytest.raises(lepp.KernelError, match="boundary walk has several cycles") as e:
         raise_on_error(walk.error, "polygon walk")

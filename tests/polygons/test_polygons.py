@@ -330,7 +330,7 @@ def test_tree_walk_equals_the_jittable_polygon_walk(kind, n, repair):
     m = polygons(kind, n, repair)
     p = m.triangulation  # padded to a power of two, as `mesh` ran it
     T = p.num_triangles
-    w = lepp.polygons.polygon_walk(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(m.frontier),
+    w = lepp.kernels.polygon_walk(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(m.frontier),
                                    jnp.asarray(np.where(np.asarray(p.valid), m.polygon_of_triangle, T).astype(np.int32)))
     assert int(w.error) == 0
     N = int(w.size)

@@ -78,7 +78,7 @@ def test_find_tips_matches_reference(kind, n, seed):
 
 @pytest.mark.parametrize("kind,n,seed", CASES)
 def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
-    """Barrier half-edges, run starts and pinch candidates against plain loops; `tips_at` equals `find_tips`."""
+    """Barrier half-edges, run starts and pinch candidates against plain loops; tips among the barrier half-edges."""
     tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
     T, V = tri.num_triangles, tri.num_points
     tris = np.asarray(tri.triangles)
@@ -104,9 +104,8 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     # tips among the barrier half-edges' origins
     ptw = np.asarray(p.twins)
     tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
-    t2, b2 = lepp.polygons.find_tips(p.points, p.triangles, p.twins, frontier)
-    np.testing.assert_array_equal(tips, t2)
-    np.testing.assert_array_equal(bh, b2)
+    np.testing.assert_array_equal(tips, ref.tips_of_frontier(tris, frontier[: 3 * T], V))
+    assert all(tris[h // 3, h % 3] == v and barrier[h] for v, h in zip(tips.tolist(), bh.tolist()))
     # every vertex where a region has two fans (two frontier out-half-edges in it) is a pinch candidate
     fans = {}
     for h in np.flatnonzero(frontier[: 3 * T]):

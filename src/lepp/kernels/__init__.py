@@ -3,7 +3,8 @@
 In the order the data flows: squared lengths and the longest edge of every
 triangle (`longest_edges`, and the certified filter `certified_longest`),
 edge labels, terminal-edge regions by pointer jumping, fans around vertices,
-per-region reductions and differentiable per-group geometry. Every function
+per-region reductions, differentiable per-group geometry and the boundary
+walk (`polygon_walk`). Every function
 here is jittable; shapes are static, padding and "no neighbour" are
 positive out-of-range indices, and failures are reported as int32 error
 codes, ORs of `lepp.errors.ErrorCode` bits, never raised from traced code.
@@ -44,6 +45,7 @@ from ._reductions import (
     triangle_areas,
 )
 from ._regions import Regions, find_regions, region_parents
+from ._walk import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, rank_walks, walk_successors
 
 __all__ = [
     "half_edge_lengths2",
@@ -81,4 +83,9 @@ __all__ = [
     "group_geometry",
     "group_boundary",
     "grouping_from_points",
+    "PolygonWalk",
+    "walk_successors",
+    "rank_walks",
+    "polygon_walk",
+    "MULTIPLE_CYCLES",
 ]

@@ -6,7 +6,7 @@ region trees → a `PolygonMesh` of CSR polygons. Its phases read top to
 bottom in `lepp/polygons/_mesh.py`.
 """
 
-from ._boundary import MULTIPLE_CYCLES, PolygonWalk, polygon_walk, rank_walks, tree_walk, walk_successors
+from ._boundary import tree_walk
 from ._csr import CSRPolygons, polygon_rings, ranks, shoelace_areas
 from ._mesh import PolygonMesh, mesh
 from ._repair import REPAIR_NAMES, Criterion, Repair, RepairResult, find_tips, repair_barriers
@@ -26,11 +26,6 @@ __all__ = [
     "tree_levels",
     "subtree_sums",
     "tree_walk",
-    "polygon_walk",
-    "walk_successors",
-    "rank_walks",
-    "PolygonWalk",
-    "MULTIPLE_CYCLES",
     "CSRPolygons",
     "polygon_rings",
     "ranks",

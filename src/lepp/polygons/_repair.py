@@ -78,24 +78,6 @@ REPAIR_NAMES = tuple(r.value for r in Repair)
 Criterion = Repair | Literal["max-area", "middle", "none"]
 
 
-@jax.jit
-def frontier_out_edges(points: jax.Array, triangles: jax.Array, frontier: jax.Array):
-    """Frontier half-edges leaving every vertex: how many, and the largest id.
-
-    **Arguments:** `points` `(V, 2)` (only its length is used), `triangles`
-    `(T, 3)` int32, `frontier` `(3T,)` bool (padding half-edges False).
-
-    **Returns:** `(count, last)`, both `(V,)` int32 (`last` is -1 where
-    `count == 0`). Jittable.
-    """
-    V = points.shape[0]
-    origin = triangles.reshape(-1)
-    h = jnp.arange(origin.shape[0], dtype=jnp.int32)
-    count = jax.ops.segment_sum(frontier.astype(jnp.int32), origin, num_segments=V)
-    last = jax.ops.segment_max(jnp.where(frontier, h, -1), origin, num_segments=V)
-    return count, jnp.maximum(last, -1)
-
-
 def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
     """Barrier-edge tips and the barrier half-edge leaving each.
 
@@ -105,18 +87,17 @@ def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarra
     a boundary half-edge (a boundary vertex has at least two frontier edges;
     when only its boundary out-half-edge leaves it, it is no tip). This
     finds tips wherever a polygon's walk starts, which the C++ reference
-    does not. Arrays may live on the device (JAX) or the host (NumPy).
+    does not. `tips_at` over every interior frontier half-edge.
+
+    **Arguments:** `points` `(V, 2)` (unused: the tips are topological),
+    `triangles` `(T, 3)` int32, `twins` `(3T,)` int32 real twins (boundary:
+    `3T`), `frontier` `(3T,)` bool; NumPy or JAX arrays.
 
     **Returns:** `(tips, barrier)`: `(K,)` int32 sorted vertex ids and `(K,)`
-    int64 half-edges `tip -> other end`.
+    int64 half-edges `tip -> other end`. Host (NumPy), not jittable.
     """
-    count, last = frontier_out_edges(jnp.asarray(points), jnp.asarray(triangles), jnp.asarray(frontier))
-    count, last = np.asarray(count), np.asarray(last)
-    tips = np.flatnonzero(count == 1)
-    barrier = last[tips].astype(np.int64)
-    tw = np.asarray(twins)
-    inner = tw[barrier] < tw.shape[0]
-    return tips[inner].astype(np.int32), barrier[inner]
+    tw, fr = np.asarray(twins), np.asarray(frontier, dtype=bool)
+    return tips_at(np.flatnonzero(fr & (tw < tw.shape[0])), np.asarray(triangles), tw, fr)
 
 
 @jax.jit
@@ -165,11 +146,15 @@ def vertex_runs(points, triangles, code):
 
 
 def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
-    """`find_tips` among the origins of the barrier half-edges `candidates` (`repair_candidates`).
+    """The tips among the origins of the half-edges `candidates` (`repair_candidates`' barrier half-edges).
 
     Rotating clockwise around the origin from its barrier half-edge, a tip
     meets no other frontier half-edge and no boundary before coming back.
-    NumPy arrays; returns `(tips, barrier)` as `find_tips`.
+
+    **Arguments:** NumPy `candidates` `(B,)` int interior frontier
+    half-edges, `triangles` `(T, 3)` int32, `twins` `(3T,)` int32 real
+    twins, `frontier` `(3T,)` bool. **Returns:** `(tips, barrier)` as
+    `find_tips`. Host, not jittable.
     """
     nh = twins.shape[0]
     g = np.asarray(candidates, dtype=np.int64)
