@@ -171,7 +171,12 @@ def group_second_moments(points, triangles, group, num_groups: int | None = None
 
 @functools.partial(jax.jit, static_argnames=("num_groups",))
 def group_geometry(points, triangles, group, boundary, num_groups: int | None = None) -> GroupGeometry:
-    """All of the above at once, as a `GroupGeometry` (arguments as `group_perimeters`).
+    """All of the above at once, as a `GroupGeometry`.
+
+    **Arguments** as `group_perimeters`: `points` `(V, 2)` float,
+    `triangles` `(T, 3)` int32, `group` `(T,)` int32, `boundary` `(3T,)`
+    bool, `num_groups` static (default `T`). **Returns:** `GroupGeometry`
+    with `(G,)` / `(G, 2)` / `(G, 3)` float arrays.
 
     Jittable, differentiable w.r.t. `points`; `vmap` it over a padded stack.
     """

@@ -97,7 +97,12 @@ def edge_order_argmax(lengths2, triangles, xp=jnp):
 
 @jax.jit
 def longest_from_lengths2(lengths2: jax.Array, triangles: jax.Array) -> jax.Array:
-    """`longest_edges` from the squared half-edge lengths `(T, 3)` of `half_edge_lengths2`. Jittable."""
+    """`longest_edges` from squared half-edge lengths.
+
+    **Arguments:** `lengths2` `(T, 3)` float (`half_edge_lengths2`),
+    `triangles` `(T, 3)` int32 (ties go to the edge of smaller vertex ids).
+    **Returns:** `(T,)` int32 local index 0..2. Jittable.
+    """
     return edge_order_argmax(lengths2, triangles)
 
 
@@ -131,5 +136,5 @@ def edge_labels(longest: jax.Array, twins: jax.Array) -> jax.Array:
 
 
 def is_frontier(labels: jax.Array) -> jax.Array:
-    """Mask of frontier half-edges (`FRONTIER` or `BOUNDARY_TERMINAL`). Jittable."""
+    """Mask of frontier half-edges: `labels` `(3T,)` int8 `EdgeLabel` -> `(3T,)` bool (`FRONTIER` or `BOUNDARY_TERMINAL`). Jittable."""
     return (labels == EdgeLabel.FRONTIER) | (labels == EdgeLabel.BOUNDARY_TERMINAL)

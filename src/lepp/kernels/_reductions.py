@@ -153,8 +153,11 @@ def run_code(twins, region):
 
 
 def many_runs(packed):
-    """Where a region may own two runs of a vertex, from `packed` = `2 * runs + (on the boundary)`
-    per vertex: interior vertices with 4 or more run starts, boundary ones with 3 or more. Jittable."""
+    """Where a region may own two runs of a vertex: interior vertices with 4 or more run starts, boundary ones with 3 or more.
+
+    **Arguments:** `packed` `(V,)` int32, `2 * runs + (on the boundary)` per
+    vertex (`vertex_runs`). **Returns:** `(V,)` bool. Jittable.
+    """
     runs = packed >> 1
     return (runs >= 4) | (((packed & 1) == 1) & (runs >= 3))
 

@@ -142,7 +142,11 @@ def _emit(triangles, idx, real, g, dist, stop, length) -> PolygonWalk:
 
 @jax.jit
 def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group: jax.Array) -> PolygonWalk:
-    """`polygon_walk` from precomputed walk successors (`walk_successors`). Jittable.
+    """`polygon_walk` from precomputed walk successors. Jittable.
+
+    **Arguments:** `triangles` `(T, 3)` int32, `succ` `(3T,)` int32
+    (`walk_successors`), `frontier` `(3T,)` bool, `group` `(T,)` int32
+    (padding `T`). **Returns:** `PolygonWalk`.
 
     Its `error` is `ErrorCode.MULTIPLE_CYCLES` if some group's frontier
     half-edges do not form one cycle, else 0.
