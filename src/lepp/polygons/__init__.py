@@ -7,7 +7,7 @@ bottom in `lepp/polygons/_mesh.py`.
 """
 
 from ._boundary import tree_walk
-from ._csr import CSRPolygons, polygon_rings, ranks, shoelace_areas
+from ._csr import CSRPolygons, Polygons, meshio_cell_blocks, polygon_rings, ranks, shoelace_areas
 from ._mesh import PolygonMesh, mesh
 from ._repair import REPAIR_NAMES, Criterion, Repair, RepairResult, find_tips, repair_barriers
 from ._trees import cut_links, subtree_sums, tree_levels, tree_links
@@ -27,6 +27,8 @@ __all__ = [
     "subtree_sums",
     "tree_walk",
     "CSRPolygons",
+    "Polygons",
+    "meshio_cell_blocks",
     "polygon_rings",
     "ranks",
     "shoelace_areas",

@@ -34,7 +34,7 @@ from ._trees import cut_links, tree_links
 __all__ = ["PolygonMesh", "mesh"]
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, repr=False)
 class PolygonMesh(CSRPolygons):
     """A polygon mesh made of terminal-edge regions (NumPy arrays).
 
@@ -80,6 +80,17 @@ class PolygonMesh(CSRPolygons):
     @property
     def num_tips(self) -> int:
         return int(self.tips.shape[0])
+
+    def polygon_data(self) -> dict:
+        """`{"region": (P,) int32 terminal-edge region of every polygon, "tips_repaired": (P,) int32}`."""
+        valid = np.asarray(self.triangulation.valid)
+        region = np.zeros(self.num_polygons, dtype=np.int32)
+        region[self.polygon_of_triangle[valid]] = self.region_of_triangle[valid]
+        return {"region": region, "tips_repaired": np.asarray(self.tips_per_polygon, dtype=np.int32)}
+
+    def _repr_fields(self) -> dict:
+        return {"triangles": self.triangulation.num_triangles, "regions": self.num_regions,
+                "tips": self.num_tips, "repair": self.repair}
 
     def counts(self) -> dict:
         """The mesh's headline numbers (the paper's Table 1 columns)."""

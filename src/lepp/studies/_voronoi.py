@@ -34,7 +34,7 @@ def unit_square() -> np.ndarray:
     return np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True, repr=False)
 class VoronoiCells(CSRPolygons):
     """Voronoi cells of `n` sites clipped to a convex domain (NumPy arrays).
 
