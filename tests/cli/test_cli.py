@@ -285,7 +285,7 @@ def test_subprocess_error(tmp_path):
     r = subprocess.run(_lepp_command() + ["mesh", str(tmp_path / "missing.npy"), "-o", str(tmp_path / "x.off")],
                        capture_output=True, text=True)
     assert r.returncode == 2
-    assert r.stderr == f"lepp: error: cannot read {tmp_path / 'missing.npy'}: No such file or directory\n"
+    assert r.stderr == f"lepp: error: {tmp_path / 'missing.npy'}: No such file or directory\n"
     assert r.stdout == "" and os.listdir(tmp_path) == []
 
 
@@ -312,7 +312,7 @@ def test_subprocess_background_read(tmp_path, points):
     with pytest.raises(ValueError) as e:
         lepp.Triangulation.from_arrays(pts, np.concatenate([flipped, flipped[:1]]))
     assert r.returncode == 2 and r.stdout == "" and not (tmp_path / "bad.off").exists()
-    assert r.stderr == f"lepp: error: {' '.join(str(e.value).split())}\n"
+    assert r.stderr == f"lepp: error: {tmp_path / 'bad.node'}: {' '.join(str(e.value).split())}\n"
 
 
 def test_background_read_header_and_fallback(tmp_path, points):

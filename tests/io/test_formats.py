@@ -115,7 +115,7 @@ def test_off_and_unknown_formats(points_mesh, tmp_path):
         lepp.write_mesh(tmp_path / "m.vtu", m, cells="quads")
     with pytest.raises(ValueError, match="needs a PolygonMesh"):
         lepp.write_mesh(tmp_path / "m.vtu", back, cells="triangle")
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(FileNotFoundError, match="missing.vtu"):
         lepp.read_polygons(tmp_path / "missing.vtu")
 
 
@@ -150,7 +150,7 @@ def test_read_off_triangulation(tmp_path):
     np.testing.assert_array_equal(tri.twins, ref_twins(want.triangles))
     with open(tmp_path / "q.off", "w") as f:
         f.write("OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n")
-    with pytest.raises(ValueError, match="triangles only"):
+    with pytest.raises(ValueError, match="holds a polygon mesh"):
         lepp.read_triangulation(tmp_path / "q.off")
 
 

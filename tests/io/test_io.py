@@ -227,5 +227,5 @@ def test_read_points_node_and_missing(tmp_path):
     (tmp_path / "p.node").write_text(
         "12 2 0 1\n" + "".join(f"{i + 1} {x!r} {y!r} 0\n" for i, (x, y) in enumerate(pts.tolist())))
     assert np.array_equal(lepp.read_points(tmp_path / "p.node"), pts)
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(FileNotFoundError, match="missing.txt"):
         lepp.read_points(tmp_path / "missing.txt")

@@ -4,9 +4,11 @@
               [--frontier] [--repairs] [--tips] [--vertices] [--dpi D] [--size INCHES]
               [--repair ...] [--min-angle DEG --max-area A ... for .poly input]
 
-The triangulation layers (`--triangulation`, `--frontier`, `--repairs`,
-`--tips`) need an input that lepp meshes itself (`.poly`, points, Triangle
-files): a polygon file does not store them.
+`MESH` is a polygon mesh file, drawn as it is, or any input lepp meshes
+first (a triangle mesh: `.off` of triangles, gmsh `.msh`, meshio triangle
+cells, Triangle files; a `.poly` domain; points). The triangulation layers
+(`--triangulation`, `--frontier`, `--repairs`, `--tips`) need such an input:
+a polygon file does not store them.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ def plot(args: argparse.Namespace, ui: UI) -> int:
         m, _ = load_mesh_input(args)
     if layers and getattr(m, "triangulation", None) is None:
         raise CLIError(f"{args.mesh}: --triangulation, --frontier, --repairs and --tips need an input lepp "
-                       "meshes itself (.poly, points, Triangle files), not a polygon file")
+                       "meshes itself (a triangle mesh, .poly, points), not a polygon file")
     color = None if args.color == "none" else args.color
     colorbar = False
     if color in METRICS:

@@ -4,6 +4,9 @@
                       [--plot OUT.png --metric NAME] [--dpi D]
                       [--repair ...] [--min-angle DEG --max-area A ... for .poly input]
 
+`MESH` is a polygon mesh file, or any input lepp meshes first (a triangle
+mesh, a `.poly` domain, points: `lepp.io.load_mesh`); a triangle mesh is
+meshed into terminal-edge polygons, not scored triangle by triangle.
 Prints min / mean / max of every metric of `lepp.polygon_quality` (with
 `--hist`, a text histogram of each); `--plot` writes a PNG of the mesh
 coloured by `--metric` (default `kernel_ratio`).

@@ -1,14 +1,16 @@
-"""Shared pieces of `lepp quality` and `lepp plot`, and the `.poly` input and meshio outputs of `lepp mesh`.
+"""Shared pieces of `lepp quality` and `lepp plot`, and the domain options and meshio outputs of `lepp mesh`.
 
 - `add_mesh_input_arguments`: `MESH` (a polygon file, or an input lepp meshes:
   `.poly`, points, Triangle files), `--repair` and the domain options
   `--min-angle`, `--max-area`, `--conforming`, `--convex-hull`, `--switches`
   (Triangle switches for `.poly` input).
-- `load_mesh_input`: the mesh and its `Domain` (or None), via `lepp.load_mesh`.
+- `load_mesh_input`: the mesh and its `Domain` (or None), via `lepp.io.load_mesh`
+  (a triangle mesh is meshed first, a polygon mesh read as is).
 - `mesh_file_bytes`: a mesh file written by `lepp.write_mesh` (any meshio
   format, by extension) as bytes, for `stage_outputs`.
-- `wants_domain`, `load_domain`: the hooks `lepp mesh` (`lepp.cli._main`) calls
-  for `.poly` input; `add_domain_arguments` adds its options.
+- `add_domain_arguments`, `input_domain_options`: the domain options of
+  `lepp mesh` (`lepp.cli._main.load_input`) and of `MESH`, refused unless the
+  input is a `.poly`.
 """
 
 from __future__ import annotations
@@ -45,24 +47,30 @@ def domain_options(args: argparse.Namespace) -> dict:
 
 def add_mesh_input_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mesh", metavar="MESH",
-                   help="a polygon mesh (.off, .vtu, .vtk, any meshio format) or an input to mesh: "
-                        ".poly domain, points (.npy, text 'x y' lines, .node) or Triangle .node/.ele files")
+                   help="a polygon mesh (.off, .vtu, .vtk, any meshio format with polygon cells) or an input "
+                        "meshed here first: a triangle mesh (.off of triangles, gmsh .msh, meshio triangle cells, "
+                        "Triangle .node/.ele), a .poly domain or points (.npy, .npz, .csv/.txt/.xyz, .node)")
     p.add_argument("--repair", choices=REPAIR_NAMES, default="max-area",
                    help="barrier-edge repair when MESH is meshed here (default max-area)")
     add_domain_arguments(p)
 
 
+def input_domain_options(args: argparse.Namespace, path: str | None) -> dict:
+    """The domain options set on the command line (`domain_options`); `CLIError` if any is set but `path` is no `.poly`."""
+    opts = domain_options(args) if hasattr(args, "min_angle") else {}
+    if opts and not (path or "").lower().endswith(".poly"):
+        raise CLIError(f"{path or '--random'}: --min-angle, --max-area, --conforming, --convex-hull and "
+                       "--switches apply to .poly input only")
+    return opts
+
+
 def load_mesh_input(args: argparse.Namespace):
-    """`(mesh, domain)` for `MESH`: a `PolygonMesh` (meshed here) or `Polygons` (read), and a `Domain` or None."""
+    """`(mesh, domain)` for `MESH`, via `lepp.io.load_mesh`: a `Polygons` read from a polygon file, else
+    a `PolygonMesh` made here (a triangle mesh, a `.poly` domain or points are meshed first, with `--repair`),
+    and a `Domain` or None."""
     from ..io import load_mesh
 
-    opts = domain_options(args)
-    if opts and not args.mesh.lower().endswith(".poly"):
-        raise CLIError(f"{args.mesh}: --min-angle, --max-area, --conforming, --convex-hull and --switches "
-                       "apply to .poly input only")
-    if not os.path.exists(args.mesh):
-        raise CLIError(f"cannot read {args.mesh}: No such file or directory")
-    return load_mesh(args.mesh, repair=args.repair, **opts)
+    return load_mesh(args.mesh, repair=args.repair, **input_domain_options(args, args.mesh))
 
 
 def mesh_file_bytes(path: str, mesh, **write_options) -> bytes:
@@ -74,30 +82,3 @@ def mesh_file_bytes(path: str, mesh, **write_options) -> bytes:
         write_mesh(tmp, mesh, **write_options)
         with open(tmp, "rb") as f:
             return f.read()
-
-
-def wants_domain(args: argparse.Namespace) -> bool:
-    """Whether `lepp mesh` must go through `load_domain`: a `.poly` INPUT or a domain option given."""
-    if not hasattr(args, "min_angle"):
-        return False
-    path = getattr(args, "input", None) or ""
-    return path.lower().endswith(".poly") or bool(domain_options(args))
-
-
-def load_domain(args: argparse.Namespace):
-    """`lepp mesh` input from a `.poly` file: `(Triangulation, source dict)`; the `Domain` is kept in `args.domain`.
-
-    The triangulation has the PSLG's segments (and attribute interfaces)
-    constrained, so no polygon crosses them.
-    """
-    from ..io import triangulate_pslg
-
-    path = args.input
-    if not (path or "").lower().endswith(".poly"):
-        raise CLIError(f"{path or '--random'}: --min-angle, --max-area, --conforming, --convex-hull and "
-                       "--switches apply to .poly input only")
-    if not os.path.exists(path):
-        raise CLIError(f"cannot read {path}: No such file or directory")
-    d = triangulate_pslg(path, **domain_options(args))
-    args.domain = d
-    return d.triangulation, {"input": path, "triangulation": f"Triangle -{d.switches}"}

@@ -167,11 +167,15 @@ def _positive_int(text: str) -> int:
     return n
 
 
+INPUT_HELP = ("points: .npy (V, 2) array, .npz (one array, or FILE.npz:NAME), .csv/.txt/.xyz text lines, Triangle "
+              ".node; a triangulation: Triangle .node with its .ele beside it, .off of triangles, gmsh .msh (its "
+              "physical groups become region borders), .vtu, .vtk, .xdmf, .ply, .obj... (every format meshio reads); "
+              "a domain: Triangle .poly")
+
+
 def add_input_arguments(p: argparse.ArgumentParser) -> None:
-    """`INPUT` (points or Triangle files) or `--random N [--seed S]`, and `--triangulator`."""
-    p.add_argument("input", nargs="?", metavar="INPUT",
-                   help="points: .npy (V, 2) array, text file of 'x y' lines, or Triangle .node "
-                        "(its .ele beside it, if any, is used as the triangulation)")
+    """`INPUT` (any input of `lepp.io.read_input` but a polygon mesh) or `--random N [--seed S]`, and `--triangulator`."""
+    p.add_argument("input", nargs="?", metavar="INPUT", help=INPUT_HELP)
     p.add_argument("--random", type=_positive_int, metavar="N",
                    help="instead of INPUT: N uniform random points in the unit square (1e6 allowed)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed for --random (default 0)")
@@ -189,6 +193,13 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
                vertex_text: bool = False):
     """The input of `add_input_arguments`: `(Triangulation or (V, 2) points, source dict)`.
 
+    Every `INPUT` is read through lepp's reader table (`lepp.io.read_input`,
+    points, triangulations and domains; a polygon mesh is an error that says
+    so). A domain (`.poly`, triangulated with the domain options of
+    `lepp.cli._domain`, or a meshio triangle mesh with integer cell data such
+    as gmsh physical groups) gives its constrained triangulation and is kept
+    in `args.domain` (written as `attribute` cell data).
+
     `warm_up(T, V)`, if given, runs while large Triangle `.node`/`.ele` files
     are read by a child process (`lepp.cli._background_read`); it may not run.
     With `vertex_text` that child then formats the OFF vertex lines, and
@@ -196,20 +207,16 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
     """
     import numpy as np
 
+    from ._domain import input_domain_options
+
     args.vertex_text = None
-
-    from ._domain import load_domain, wants_domain
-
     check_input(args)
-    if wants_domain(args):  # a .poly domain (lepp.cli._domain); domain options without one are an error
-        return load_domain(args)
+    options = input_domain_options(args, args.input)  # CLIError unless INPUT is a .poly, if any is set
     if args.random is not None:
         pts = np.random.default_rng(args.seed).random((args.random, 2))
         return pts, {"input": None, "random": args.random, "seed": args.seed, "triangulation": args.triangulator}
     path = args.input
-    from ..io import read_points
-    if path.lower().endswith((".ele", ".neigh")):
-        raise CLIError(f"{path}: give the .node file (its .ele is read from beside it)")
+    from ..io import read_input
     if path.lower().endswith(".node"):
         ele = path[: -len(".node")] + ".ele"
         if os.path.exists(ele):
@@ -219,10 +226,22 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
                 raise CLIError(f"cannot read {path}: No such file or directory")
             # A .neigh beside them is not read: building the twins by sorting
             # edge keys gives the same arrays and is faster than parsing it.
-            tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text,
-                                                        fork=getattr(args, "own_process", False))
+            try:
+                tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text,
+                                                            fork=getattr(args, "own_process", False))
+            except ValueError as e:  # Triangulation's checks do not name the files
+                if path[: -len(".node")] in str(e):
+                    raise
+                raise CLIError(f"{path}: {e}") from None
             return tri, {"input": path, "triangulation": os.path.basename(ele)}
-    return read_points(path), {"input": path, "triangulation": args.triangulator}
+    data, kind = read_input(path, ("points", "triangulation", "domain"), **options)
+    if kind == "domain":
+        args.domain = data
+        made = f"Triangle -{data.switches}" if data.switches else os.path.basename(path)
+        return data.triangulation, {"input": path, "triangulation": made}
+    if kind == "triangulation":
+        return data, {"input": path, "triangulation": os.path.basename(path)}
+    return data, {"input": path, "triangulation": args.triangulator}
 
 
 def check_writable(path: str, option: str) -> None:

@@ -1,7 +1,21 @@
-"""Reading and writing: points, Triangle's files, `.poly` domains, OFF, meshio formats, stats JSON."""
+"""Reading and writing: points, Triangle's files, `.poly` domains, OFF, meshio formats, stats JSON.
 
-from ._formats import Polygons, load_mesh, polygon_cell_data, read_polygons, read_triangulation, write_mesh
+Every input goes through one reader table (`read_input`, `supported_inputs`).
+"""
+
+from ._formats import Polygons, polygon_cell_data, write_mesh
 from ._pslg import PSLG, Domain, mesh_domain, read_poly, triangulate_pslg, write_poly
+from ._readers import (
+    KINDS,
+    InputFormat,
+    describe_inputs,
+    load_mesh,
+    read_input,
+    read_points,
+    read_polygons,
+    read_triangulation,
+    supported_inputs,
+)
 from ._text import (
     commit_file,
     discard_file,
@@ -11,7 +25,6 @@ from ._text import (
     off_file_chunks,
     off_vertex_chunks,
     read_off,
-    read_points,
     stage_file,
     stats_json,
     write_off,
@@ -19,6 +32,11 @@ from ._text import (
 )
 
 __all__ = [
+    "read_input",
+    "supported_inputs",
+    "describe_inputs",
+    "InputFormat",
+    "KINDS",
     "read_points",
     "read_triangulation",
     "read_polygons",

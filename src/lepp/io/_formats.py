@@ -1,12 +1,9 @@
-"""Mesh file formats beyond OFF: triangulations in, polygon meshes out through meshio.
+"""Mesh file formats beyond OFF: polygon meshes out through meshio, and the `Polygons` read back.
 
-- Reading triangulations: `read_triangulation` takes an OFF triangle mesh,
-  Triangle's `.node`/`.ele`/`.neigh` files or anything meshio reads that holds
-  triangle cells.
-- Reading polygon meshes: `read_polygons` takes an OFF polygon file or a
-  meshio file with polygon (or triangle/quad) cells, and gives `Polygons`
-  (points and CSR polygons, plus the cell data found), which `plot_mesh` and
-  `polygon_quality` accept.
+- Reading (`lepp.io._readers`: `read_triangulation`, `read_polygons`,
+  `load_mesh`, all through the one reader table of `read_input`) gives
+  polygon meshes as `Polygons` (points and CSR polygons, plus the cell data
+  found), which `plot_mesh` and `polygon_quality` accept.
 - Writing: `write_mesh` writes a polygon mesh as polygon cells (VTU, VTK and
   anything else meshio writes; `.off` goes to `lepp.io._text.write_off`) with
   per-polygon cell data: `polygon` (the polygon's index in the mesh),
@@ -28,7 +25,7 @@ import numpy as np
 
 from ..polygons import CSRPolygons, shoelace_areas
 
-__all__ = ["Polygons", "read_triangulation", "read_polygons", "write_mesh", "polygon_cell_data", "load_mesh"]
+__all__ = ["Polygons", "write_mesh", "polygon_cell_data"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,103 +50,6 @@ def _meshio():
     except ImportError:  # pragma: no cover - meshio is a test dependency
         raise ImportError("this format needs meshio: pip install 'lepp[io]' (or pip install meshio)") from None
     return meshio
-
-
-def _planar(points: np.ndarray, path: str) -> np.ndarray:
-    pts = np.asarray(points, dtype=np.float64)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise ValueError(f"{path}: points must be 2-D or 3-D, got shape {pts.shape}")
-    if pts.shape[1] == 3:
-        if np.any(pts[:, 2] != 0):
-            raise ValueError(f"{path}: points have non-zero z; lepp meshes planar domains only")
-        pts = pts[:, :2]
-    return np.ascontiguousarray(pts)
-
-
-def read_triangulation(path, ele=None, neigh=None):
-    """Read a triangulation: returns a `lepp.Triangulation`.
-
-    By extension: `.off` (an OFF file whose faces are all triangles, z = 0),
-    `.node` / `.ele` (Triangle's files; the `.ele` and `.neigh` beside the
-    `.node` are used unless `ele` / `neigh` are given), anything else through
-    meshio (its triangle cells; other cells are an error). Raises
-    `ValueError` for malformed or non-triangle input. Host only.
-    """
-    from ..triangulation import Triangulation
-
-    path = os.fspath(path)
-    low = path.lower()
-    if low.endswith(".off"):
-        from ._text import read_off
-
-        pts, off, verts = read_off(path)
-        sizes = np.diff(off)
-        if (sizes != 3).any():
-            i = int(np.flatnonzero(sizes != 3)[0])
-            raise ValueError(
-                f"{path}: face {i} has {sizes[i]} vertices; an OFF triangulation needs triangles only "
-                "(read polygon meshes with read_polygons)"
-            )
-        return Triangulation.from_arrays(pts, verts.reshape(-1, 3))
-    if low.endswith(".node") or low.endswith(".ele"):
-        base = path[: -len(".node")] if low.endswith(".node") else path[: -len(".ele")]
-        if ele is None and low.endswith(".ele"):
-            ele = path
-        return Triangulation.from_triangle_files(base + ".node", ele, neigh)
-    meshio = _meshio()
-    try:
-        m = meshio.read(path)
-    except Exception as e:  # meshio raises its own ReadError and assorted others
-        raise ValueError(f"cannot read {path} with meshio: {e}") from None
-    other = sorted({c.type for c in m.cells if c.type not in ("triangle", "vertex", "line")})
-    if other:
-        raise ValueError(f"{path}: holds {other} cells; a triangulation needs triangle cells only")
-    tris = [c.data for c in m.cells if c.type == "triangle"]
-    if not tris:
-        raise ValueError(f"{path}: no triangle cells")
-    return Triangulation.from_arrays(_planar(m.points, path), np.concatenate(tris))
-
-
-def read_polygons(path) -> Polygons:
-    """Read a polygon mesh: `.off` with lepp's OFF reader, anything else with meshio.
-
-    meshio blocks of `polygon`, `triangle` and `quad` cells are concatenated in
-    file order (other cell types, e.g. `line` or `vertex`, are ignored); when a
-    `polygon` cell data array is present (files written by `write_mesh`), the
-    polygons and their cell data are put back in that order. Raises
-    `ValueError` for unreadable files or 3-D points. Host only.
-    """
-    path = os.fspath(path)
-    if path.lower().endswith(".off"):
-        from ._text import read_off
-
-        pts, off, verts = read_off(path)
-        return Polygons(pts, off, verts, {})
-    meshio = _meshio()
-    try:
-        m = meshio.read(path)
-    except Exception as e:
-        raise ValueError(f"cannot read {path} with meshio: {e}") from None
-    keep = [i for i, c in enumerate(m.cells) if c.type in ("polygon", "triangle", "quad") or c.type.startswith("polygon")]
-    if not keep:
-        raise ValueError(f"{path}: no polygon, triangle or quad cells")
-    blocks = [np.asarray(m.cells[i].data) for i in keep]
-    sizes = np.concatenate([np.full(b.shape[0], b.shape[1], np.int64) for b in blocks])
-    verts = np.concatenate([b.reshape(-1) for b in blocks]).astype(np.int32)
-    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-    data = {}
-    for name, per_block in m.cell_data.items():
-        if len(per_block) == len(m.cells):
-            data[name] = np.concatenate([np.asarray(per_block[i]).reshape(len(m.cells[i].data), -1)[:, 0] for i in keep])
-    if "polygon" in data:
-        order = np.argsort(data["polygon"], kind="stable")
-        start = offsets[:-1][order]
-        n = sizes[order]
-        idx = np.repeat(start, n) + (np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n))
-        verts = verts[idx]
-        offsets = np.concatenate([[0], np.cumsum(n)]).astype(np.int64)
-        data = {k: v[order] for k, v in data.items()}
-    return Polygons(_planar(m.points, path), offsets, verts, data)
 
 
 def polygon_cell_data(mesh, quality=None, domain=None) -> dict:
@@ -251,46 +151,3 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
         out.write(path, file_format=file_format)
     except (meshio.ReadError, meshio.WriteError, KeyError) as e:  # ReadError: unknown extension
         raise ValueError(f"meshio cannot write {path}: {e}") from None
-
-
-def load_mesh(path, *, repair: str = "max-area", **triangulate_options):
-    """Polygon mesh of any input file: read a mesh, or make one.
-
-    **Arguments:**
-
-    - `path`, by extension: `.poly` (a PSLG: triangulated with
-      `triangulate_pslg(path, **triangulate_options)`, then `lepp.mesh`);
-      `.ele`, or `.node` with an `.ele` beside it (a triangulation, meshed);
-      `.node` alone, `.npy` and other extensions meshio does not know (a
-      point set, `lepp.io._text.read_points`, Delaunay-triangulated and meshed);
-      `.off` and every meshio format (a polygon mesh, `read_polygons`).
-    - `repair`: the repair criterion of `lepp.mesh` when a mesh is made.
-
-    **Returns:** `(mesh, domain)`: a `PolygonMesh` (or `Polygons` for a mesh
-    file, which has no triangulation) and the `Domain` for `.poly` input
-    (else None). Raises `ValueError` for unreadable input, or for
-    triangulation options given with an input that is not a `.poly`.
-    """
-    from ..polygons import mesh as make_mesh
-    from ._pslg import mesh_domain
-    from ..triangulation import Triangulation
-
-    path = os.fspath(path)
-    low = path.lower()
-    if low.endswith(".poly"):
-        return mesh_domain(path, repair=repair, **triangulate_options)
-    if any(v is not None and v is not False and v != "" for v in triangulate_options.values()):
-        raise ValueError(f"{path}: triangulation options {sorted(triangulate_options)} apply to .poly input only")
-    ext = os.path.splitext(low)[1]
-    if ext == ".ele" or (ext == ".node" and os.path.exists(path[: -len(".node")] + ".ele")):
-        return make_mesh(read_triangulation(path), repair=repair), None
-    if ext == ".node" or ext == ".npy":
-        from ._text import read_points
-
-        return make_mesh(read_points(path), repair=repair), None
-    meshio_ext = ext in _meshio().extension_to_filetypes if ext != ".off" else True
-    if meshio_ext:
-        return read_polygons(path), None
-    from ._text import read_points
-
-    return make_mesh(Triangulation.from_points(read_points(path)), repair=repair), None

@@ -413,16 +413,19 @@ def triangulate_pslg(
         tri = tri.with_constraints(segs)
     # edges between different attributes (normally segments already; Triangle
     # spreads attributes across unsegmented edges, so this only adds safety)
+    return Domain(_attribute_interfaces(tri, attr), segs, smk, attr, p, sw)
+
+
+def _attribute_interfaces(tri: Triangulation, attributes: np.ndarray) -> Triangulation:
+    """`tri` with every edge between two triangles of different `attributes` (`(T,)`) marked `constrained`."""
     twins = np.asarray(tri.twins)
-    nh = twins.shape[0]
-    inner = twins < nh
-    h = np.flatnonzero(inner)
-    diff = h[attr[h // 3] != attr[twins[h] // 3]]
-    if diff.size:
-        con = np.asarray(tri.constrained).copy()
-        con[diff] = True
-        tri = dataclasses.replace(tri, constrained=con)
-    return Domain(tri, segs, smk, attr, p, sw)
+    h = np.flatnonzero(twins < twins.shape[0])
+    diff = h[attributes[h // 3] != attributes[twins[h] // 3]]
+    if not diff.size:
+        return tri
+    con = np.asarray(tri.constrained).copy()
+    con[diff] = True
+    return dataclasses.replace(tri, constrained=con)
 
 
 def mesh_domain(domain, repair: str = "max-area", **triangulate_options):

@@ -1,4 +1,4 @@
-"""Mesh files: OFF polygons, JSON statistics and point-set readers.
+"""Mesh files: OFF polygons, JSON statistics, and the text parsing the readers share (`lepp.io._readers`).
 
 Everything runs on the host and is vectorised NumPy, with no Python loop over
 lines:
@@ -32,9 +32,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..triangulation import parse_numbers, read_node
+from ..triangulation import parse_numbers
 
-__all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json", "read_points"]
+__all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json"]
 
 COMMENT = re.compile(rb"#[^\n]*")
 _SPACE = np.zeros(256, bool)
@@ -443,8 +443,9 @@ def read_off(path, dim: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     (`dim=2` drops the third coordinate and requires it to be 0; `dim=3`
     keeps it), `offsets` `(P + 1,)` int64 and `vertices` `(N,)` int32 (CSR
     polygons as in `PolygonMesh`). Vertex lines must hold 3 numbers and every
-    polygon line `k v0 ... v(k-1)` exactly `k + 1`; `#` comments are allowed.
-    Raises `ValueError` naming the first problem. Host only, vectorised.
+    polygon line `k v0 ... v(k-1)` exactly `k + 1`; `#` comments are allowed;
+    coordinates must be finite. Raises `ValueError` naming the first problem
+    (and its 1-based line). Host only, vectorised.
     """
     path = os.fspath(path)
     if dim not in (2, 3):
@@ -473,6 +474,9 @@ def read_off(path, dim: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     first_face = 4 + 3 * V
     end_v = tokpos[first_face] if F else len(raw)
     pts = _parse(raw[tokpos[4] : end_v] if V else b"", path, 3 * V, False, "vertex coordinates").reshape(V, 3)
+    if not np.isfinite(pts).all():
+        i = int(np.flatnonzero(~np.isfinite(pts).all(axis=1))[0])
+        raise ValueError(f"{path}: line {body[i] + 1}: non-finite vertex coordinate (NaN or inf)")
     if dim == 2:
         if (pts[:, 2] != 0).any():
             raise ValueError(f"{path}: vertices have non-zero z; read with dim=3")
@@ -495,40 +499,6 @@ def read_off(path, dim: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         raise ValueError(f"{path}: polygon vertex index out of range 0..{V - 1}")
     offsets = np.concatenate([[0], np.cumsum(k)]).astype(np.int64)
     return pts, offsets, verts.astype(np.int32)
-
-
-def read_points(path) -> np.ndarray:
-    """Read a point set: `(V, 2)` array.
-
-    By extension: `.npy` (a `(V, 2)` array, any real dtype; float32 kept),
-    `.node` (Triangle's node file), anything else a text file of `x y` lines
-    (whitespace-separated, `#` comments and blank lines allowed; float64).
-    Raises `ValueError` for unreadable or malformed files. Host only, vectorised.
-    """
-    path = os.fspath(path)
-    low = path.lower()
-    if low.endswith(".npy"):
-        try:
-            pts = np.load(path, allow_pickle=False)
-        except OSError as e:
-            raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
-        except ValueError as e:
-            raise ValueError(f"{path}: not a NumPy .npy array file ({e})") from None
-        if pts.ndim != 2 or pts.shape[1] != 2:
-            raise ValueError(f"{path}: points must have shape (V, 2), got {pts.shape}")
-        if not (np.issubdtype(pts.dtype, np.floating) or np.issubdtype(pts.dtype, np.integer)):
-            raise ValueError(f"{path}: points must be real numbers, got dtype {pts.dtype}")
-        return pts
-    if low.endswith(".node"):
-        return read_node(path)[0]
-    raw = _read_bytes(path)
-    _, counts = _tokens_per_line(raw)
-    bad = (counts != 0) & (counts != 2)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"{path}: line {i + 1}: expected 2 numbers 'x y', got {counts[i]}")
-    n = int((counts == 2).sum())
-    return _parse(raw, path, 2 * n, False, "points").reshape(n, 2)
 
 
 # -- statistics -------------------------------------------------------------

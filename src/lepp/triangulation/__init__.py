@@ -17,7 +17,17 @@ from ._exact import (
     scaled,
 )
 from ._half_edges import next_half_edge, prev_half_edge
-from ._triangle_files import COMMENT, NodeIds, as_integers, parse_numbers, read_ele, read_neigh, read_node, read_numbers
+from ._triangle_files import (
+    COMMENT,
+    NodeIds,
+    as_integers,
+    line_of_number,
+    parse_numbers,
+    read_ele,
+    read_neigh,
+    read_node,
+    read_numbers,
+)
 from ._triangulation import Triangulation, as_points, bucket_size, build_twins, double_areas, fine_bucket_size
 
 __all__ = [
@@ -41,6 +51,7 @@ __all__ = [
     "as_integers",
     "parse_numbers",
     "read_numbers",
+    "line_of_number",
     "read_node",
     "read_ele",
     "read_neigh",

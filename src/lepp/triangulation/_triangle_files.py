@@ -50,6 +50,18 @@ def parse_numbers(raw: bytes, path: str, integer: bool = False) -> np.ndarray:
     raise ValueError(f"{path}: not a number: {bad!r}")
 
 
+def line_of_number(path: str, k: int) -> int:
+    """The 1-based line of a text file holding its `k`-th number (0-based; `#` comments skipped), for messages."""
+    with open(path, "rb") as f:
+        raw = COMMENT.sub(b"", f.read())
+    a = np.frombuffer(raw, np.uint8)
+    space = np.isin(a, (9, 10, 11, 12, 13, 32))
+    start = ~space
+    start[1:] &= space[:-1]
+    pos = np.flatnonzero(start)[k]
+    return int(np.count_nonzero(a[:pos] == 10)) + 1
+
+
 def _is_number(tok: str) -> bool:
     try:
         float(tok)
@@ -121,10 +133,15 @@ def read_node(path: str) -> tuple[np.ndarray, NodeIds]:
         raise ValueError(f"{path}: dimension must be 2, got {dim}")
     if n == 0:
         raise ValueError(f"{path}: no vertices (points listed in a .poly file are not supported here)")
-    tab = _table(path, nums[4:], n, 3 + nattr + (1 if nmark else 0), "vertices")
+    cols = 3 + nattr + (1 if nmark else 0)
+    tab = _table(path, nums[4:], n, cols, "vertices")
     ids = as_integers(path, tab[:, 0], "vertex numbers")
     if nmark:
         as_integers(path, tab[:, 3 + nattr], "boundary markers")
+    if not np.isfinite(tab[:, 1:3]).all():
+        i = int(np.flatnonzero(~np.isfinite(tab[:, 1:3]).all(axis=1))[0])
+        raise ValueError(f"{path}: line {line_of_number(path, 4 + i * cols + 1)}: vertex {int(ids[i])} "
+                         "has a non-finite coordinate (NaN or inf)")
     first = int(ids[0])
     contiguous = bool((ids == first + np.arange(n)).all())
     return np.ascontiguousarray(tab[:, 1:3]), NodeIds(first, ids, contiguous, first)
