@@ -247,7 +247,7 @@ def _text_points(path: str, *, commas: bool = False, header: bool = False, z: bo
     if d == 3:
         if (pts[:, 2] != 0).any():
             i = int(np.flatnonzero(pts[:, 2] != 0)[0])
-            raise ValueError(f"{path}: line {lines[i] + 1}: z = {pts[i, 2]!r}; lepp meshes planar point sets only")
+            raise ValueError(f"{path}: line {lines[i] + 1}: z = {float(pts[i, 2])!r}; lepp meshes planar point sets only")
         pts = np.ascontiguousarray(pts[:, :2])
     return pts
 
@@ -573,7 +573,7 @@ def read_input(path, expect=None, *, key: str | None = None, **triangulate_optio
     if row is None:
         what = f"unknown extension {ext!r}" if ext else "no extension"
         raise ValueError(f"{path}: {what}; lepp reads {describe_inputs(want)}")
-    if not want & set(row.kinds):
+    if not want & (set(row.kinds) | ({"triangulation"} if "domain" in row.kinds else set())):
         raise ValueError(f"{path}: a {ext} file holds {_either(row.kinds)}, not {_either(want)}")
     if key is not None and ext != ".npz":
         raise ValueError(f"{path}: key={key!r} applies to .npz files only")
