@@ -1,9 +1,18 @@
-"""Batched labelling: padded stack (vmap) and disjoint union against Python loops.
+"""Batched labelling: padded stack (vmap) and disjoint union against Python loops; batched meshes.
 
 Usage:
 
     .venv/bin/python benchmarks/bench_batch.py [--cases 256x500 64x10000] [--repeats 7]
                                                [--dtype float32|float64] [--no-vertex-counts]
+    .venv/bin/python benchmarks/bench_batch.py --meshes [--cases 256x500 1000x100 16x10000] [--repeats 5]
+
+`--meshes` times polygon meshes instead: `lepp.mesh_batch(triangulations)`
+against a loop of `lepp.mesh(triangulation)`, both on warm caches (one call
+of each first), same run, alternating; the items' triangulations are built
+beforehand (not timed). It also meshes a cold sequence of 20 distinct sizes
+(1,000..1,019 points) with `mesh_batch` and counts XLA compilations
+(`jax.monitoring` backend-compile events), against one `lepp.mesh` of a new
+shape.
 
     # several CPU devices (the batch is sharded over them):
     XLA_FLAGS=--xla_force_host_platform_device_count=2 .venv/bin/python benchmarks/bench_batch.py
@@ -172,9 +181,57 @@ def bench_case(B: int, n: int, repeats: int, dtype, vertex_counts: bool, seed: i
     return rows
 
 
+def bench_meshes(B: int, n: int, repeats: int, seed: int) -> None:
+    """Steady seconds of `mesh_batch` and of a loop of `lepp.mesh` over the same B triangulations."""
+    import statistics
+    import time
+
+    rng = np.random.default_rng(seed)
+    tris = [lepp.Triangulation.from_points(rng.random((n, 2))) for _ in range(B)]
+    batch = lambda: lepp.mesh_batch(tris)  # noqa: E731
+    loop = lambda: [lepp.mesh(t) for t in tris]  # noqa: E731
+    t_first = {}
+    for name, f in (("mesh_batch", batch), ("loop of mesh", loop)):
+        t0 = time.perf_counter()
+        f()
+        t_first[name] = time.perf_counter() - t0
+    times = {"mesh_batch": [], "loop of mesh": []}
+    for _ in range(repeats):  # alternating
+        for name, f in (("mesh_batch", batch), ("loop of mesh", loop)):
+            t0 = time.perf_counter()
+            f()
+            times[name].append(time.perf_counter() - t0)
+    med = {k: statistics.median(v) for k, v in times.items()}
+    print(f"{B} x {n} points: " + ", ".join(f"{k} first {t_first[k]:.3f} s, steady {med[k]:.3f} s "
+                                            f"({1e3 * med[k] / B:.2f} ms/item)" for k in med)
+          + f"; loop / batch = {med['loop of mesh'] / med['mesh_batch']:.1f}x")
+
+
+def compile_count(seed: int) -> None:
+    """XLA compilations of `mesh_batch` over 20 distinct sizes, against one `lepp.mesh` of a new shape."""
+    import time
+
+    events = []
+    jax.monitoring.register_event_duration_secs_listener(
+        lambda name, *a, **k: events.append(name) if name == "/jax/core/compile/backend_compile_duration" else None)
+    rng = np.random.default_rng(seed)
+    one = lepp.Triangulation.from_points(rng.random((3001, 2)))
+    n0 = len(events)
+    lepp.mesh(one)
+    per_shape = len(events) - n0
+    tris = [lepp.Triangulation.from_points(rng.random((n, 2))) for n in range(1000, 1020)]
+    n0 = len(events)
+    t0 = time.perf_counter()
+    lepp.mesh_batch(tris)
+    print(f"cold mesh_batch of 20 sizes (1000..1019 points): {len(events) - n0} XLA compilations in "
+          f"{time.perf_counter() - t0:.2f} s; one lepp.mesh of a new shape: {per_shape} "
+          f"({(len(events) - n0) / max(per_shape, 1):.1f} shapes' worth)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--cases", nargs="+", default=["256x500", "64x10000"])
+    ap.add_argument("--meshes", action="store_true", help="time lepp.mesh_batch against a loop of lepp.mesh")
+    ap.add_argument("--cases", nargs="+", default=None)
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--dtype", default="float32", choices=["float32", "float64"])
     ap.add_argument("--no-vertex-counts", action="store_true")
@@ -185,7 +242,13 @@ def main() -> None:
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
     print(f"jax {jax.__version__}, devices {jax.devices()}")
-    for case in args.cases:
+    if args.meshes:
+        compile_count(args.seed)
+        for case in args.cases or ["256x500", "1000x100", "16x10000"]:
+            B, n = (int(float(x)) for x in case.lower().split("x"))
+            bench_meshes(B, n, args.repeats, args.seed)
+        return
+    for case in args.cases or ["256x500", "64x10000"]:
         B, n = (int(float(x)) for x in case.lower().split("x"))
         bench_case(B, n, args.repeats, np.dtype(args.dtype), not args.no_vertex_counts, args.seed)
 

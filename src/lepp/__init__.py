@@ -9,8 +9,9 @@ one per layer, in the order the data flows:
   fans, reductions, differentiable geometry);
 - `lepp.analysis`: exact longest edges and `analyze` (phases 2-3 on one
   triangulation);
-- `lepp.batch`: many triangulations at once (stacks, unions, sharding);
 - `lepp.polygons`: region trees, tips, the repair, boundary assembly, `mesh`;
+- `lepp.batch`: many triangulations at once (stacks, unions, sharding,
+  `mesh_batch`);
 - `lepp.io`: every reader and writer;
 - `lepp.studies`: Table 1 statistics, Voronoi meshes, quality, plots;
 - `lepp.errors`: the error types and kernel error codes.
@@ -24,6 +25,7 @@ import importlib as _importlib
 
 from . import analysis, batch, errors, io, kernels, polygons, studies, triangulation  # the subpackages
 from .analysis import RegionAnalysis, analyze, longest_edges_exact
+from .batch import mesh_batch
 from .errors import KernelError, MeshError
 from .io import (
     PSLG,
@@ -46,6 +48,7 @@ from ._version import __version__
 
 __all__ = [
     "mesh",
+    "mesh_batch",
     "PolygonMesh",
     "Triangulation",
     "analyze",

@@ -24,10 +24,11 @@ FLOORS = {
     "triangulation": 1,
     "kernels": 2,
     "analysis": 3,
-    "batch": 4, "polygons": 4,
-    "studies": 5,
-    "io": 6,
-    "cli": 7,
+    "polygons": 4,
+    "batch": 5,
+    "studies": 6,
+    "io": 7,
+    "cli": 8,
 }
 
 

@@ -1,4 +1,5 @@
-"""Many triangulations at once: padded stacks under `vmap`, disjoint unions, sharding over devices."""
+"""Many triangulations at once: padded stacks under `vmap`, disjoint unions, sharding over devices,
+and the polygon meshes of many triangulations (`mesh_batch`)."""
 
 from ._batch import (
     BATCH_AXIS,
@@ -14,6 +15,7 @@ from ._batch import (
     shard_batch,
     stack_longest_edges,
 )
+from ._meshes import MAX_UNION_TRIANGLES, UnionMesh, mesh_batch, mesh_unions
 
 __all__ = [
     "BATCH_AXIS",
@@ -28,4 +30,8 @@ __all__ = [
     "analyze_stack",
     "analyze_union",
     "analyze_batch",
+    "mesh_batch",
+    "mesh_unions",
+    "UnionMesh",
+    "MAX_UNION_TRIANGLES",
 ]

@@ -38,11 +38,11 @@ import sys
 import time
 from typing import Callable, Iterable, Sequence
 
-import jax
 import numpy as np
 
-from ..polygons import REPAIR_NAMES, PolygonMesh, mesh as build_mesh, polygon_rings
-from ..triangulation import Triangulation, bucket_size
+from ..batch import MAX_UNION_TRIANGLES, mesh_unions
+from ..polygons import REPAIR_NAMES, PolygonMesh, polygon_rings
+from ..triangulation import Triangulation
 from ._voronoi import voronoi_cells
 
 __all__ = [
@@ -219,22 +219,8 @@ def table_row(m: PolygonMesh) -> dict:
     return _rows(_item_counts(m, [0, tri.num_points], [0, tri.num_triangles]))[0]
 
 
-def _chunks(tris: Sequence[Triangulation], budget: int) -> list[list[int]]:
-    """Consecutive items grouped so that each group holds at most `budget` triangles (or one item)."""
-    groups, cur, size = [], [], 0
-    for i, t in enumerate(tris):
-        if cur and size + t.num_triangles > budget:
-            groups.append(cur)
-            cur, size = [], 0
-        cur.append(i)
-        size += t.num_triangles
-    if cur:
-        groups.append(cur)
-    return groups
-
-
 def table_rows(tris: Sequence[Triangulation], repair: str = "max-area", *,
-               max_union_triangles: int = 1 << 18,
+               max_union_triangles: int = MAX_UNION_TRIANGLES,
                callback: Callable[[int], None] | None = None) -> list[dict]:
     """`table_row` of the mesh of every triangulation, batched (host; not jittable).
 
@@ -242,37 +228,21 @@ def table_rows(tris: Sequence[Triangulation], repair: str = "max-area", *,
 
     - `tris`: the triangulations (any sizes, unpadded).
     - `repair`: the criterion passed to `lepp.mesh`.
-    - `max_union_triangles`: consecutive items are meshed together as one
-      disjoint union of at most this many triangles (a larger item runs
-      alone), padded to a power-of-two bucket so that unions of a bucket
-      share one compiled shape. The default, 2^18, keeps a union in cache
-      (faster than 2^20: docs/performance.md; `benchmarks/bench_stats.py`
-      for the batched-vs-loop comparison).
+    - `max_union_triangles`: as in `lepp.batch.mesh_unions`, which meshes
+      consecutive items together (`benchmarks/bench_stats.py` for the
+      batched-vs-loop comparison).
     - `callback`: called with the number of items done after every union.
 
     **Returns:** one dict per item, in order, equal to
     `table_row(lepp.mesh(tri, repair))`.
     """
-    from ..batch import TriangulationUnion
-
     tris = list(tris)
     for i, t in enumerate(tris):
         if not isinstance(t, Triangulation):
             raise ValueError(f"item {i} is a {type(t).__name__}, not a lepp.Triangulation")
     out: list[dict] = []
-    for group in _chunks(tris, int(max_union_triangles)):
-        items = [tris[i] for i in group]
-        if len(items) == 1:  # a large item alone: pad it, no union to build
-            t = items[0]
-            m = build_mesh(t.pad(bucket_size(t.num_triangles), bucket_size(t.num_points)), repair)
-            poff, toff = [0, t.num_points], [0, t.num_triangles]
-        else:
-            union = TriangulationUnion.from_triangulations(items, num_shards=1)
-            m = build_mesh(jax.tree.map(lambda x: np.asarray(x)[0], union.packed.stack), repair)
-            poff, toff = np.asarray(union.point_offsets)[0], np.asarray(union.triangle_offsets)[0]
-        out.extend(_rows(_item_counts(m, poff, toff)))
-        if callback is not None:
-            callback(len(group))
+    for u in mesh_unions(tris, repair, max_union_triangles=max_union_triangles, callback=callback):
+        out.extend(_rows(_item_counts(u.mesh, u.point_offsets, u.triangle_offsets)))
     return out
 
 
