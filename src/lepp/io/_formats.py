@@ -18,30 +18,13 @@ mesh order (`read_polygons` restores it). Host only; meshio is imported lazily
 
 from __future__ import annotations
 
-import dataclasses
 import os
 
 import numpy as np
 
-from ..polygons import CSRPolygons, shoelace_areas
+from ..polygons import PolygonMesh, Polygons, meshio_cell_blocks, shoelace_areas  # Polygons: the one CSR polygon type
 
 __all__ = ["Polygons", "write_mesh", "polygon_cell_data"]
-
-
-@dataclasses.dataclass(frozen=True)
-class Polygons(CSRPolygons):
-    """A polygon mesh read from a file (NumPy arrays, host).
-
-    - `points`: `(V, 2)` float64.
-    - `offsets`: `(P + 1,)` int64, `vertices`: `(N,)` int32: CSR polygons as in
-      `PolygonMesh` (counter-clockwise when written by lepp).
-    - `cell_data`: `{name: (P,) array}` read with the polygons (may be empty).
-    """
-
-    points: np.ndarray
-    offsets: np.ndarray
-    vertices: np.ndarray
-    cell_data: dict = dataclasses.field(default_factory=dict)
 
 
 def _meshio():
@@ -67,15 +50,8 @@ def polygon_cell_data(mesh, quality=None, domain=None) -> dict:
 
     P = int(np.asarray(mesh.offsets).shape[0] - 1)
     data = {"polygon": np.arange(P, dtype=np.int32)}
-    pot = getattr(mesh, "polygon_of_triangle", None)
-    tri = getattr(mesh, "triangulation", None)
-    if pot is not None and tri is not None:
-        pot = np.asarray(pot)
-        valid = np.asarray(tri.valid)
-        region = np.zeros(P, dtype=np.int32)
-        region[pot[valid]] = np.asarray(mesh.region_of_triangle)[valid]
-        data["region"] = region
-        data["tips_repaired"] = np.asarray(mesh.tips_per_polygon, dtype=np.int32)
+    if isinstance(mesh, PolygonMesh):
+        data.update(mesh.polygon_data())  # region, tips_repaired
     if domain is not None:
         data["attribute"] = domain.polygon_attributes(mesh)
     q = polygon_quality(mesh) if quality is None else quality
@@ -136,16 +112,9 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
         cd["polygon"] = [pot.astype(np.int32)]
         pts3 = np.column_stack([np.asarray(tri.points, dtype=np.float64), np.zeros(tri.num_points)])
     else:
-        off = np.asarray(mesh.offsets, dtype=np.int64)
-        verts = np.asarray(mesh.vertices, dtype=np.int64)
-        sizes = np.diff(off)
-        blocks, cd = [], {k: [] for k in data}
-        for k in np.unique(sizes).tolist():
-            sel = np.flatnonzero(sizes == k)
-            idx = off[sel][:, None] + np.arange(k)[None, :]
-            blocks.append(meshio.CellBlock("polygon", verts[idx]))
-            for name, v in data.items():
-                cd[name].append(v[sel])
+        cells, parts = meshio_cell_blocks(mesh.offsets, mesh.vertices)
+        blocks = [meshio.CellBlock("polygon", c) for c in cells]
+        cd = {name: [v[sel] for sel in parts] for name, v in data.items()}
     out = meshio.Mesh(pts3, blocks, cell_data=cd)
     try:
         out.write(path, file_format=file_format)
