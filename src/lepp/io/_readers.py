@@ -147,15 +147,17 @@ def _npy_header(f, size: int, where: str) -> None:
     if magic != b"\x93NUMPY":
         raise ValueError(f"{where}: not a NumPy .npy array file (it does not start with \\x93NUMPY)")
     try:
-        version = tuple(f.read(2))
-        if version == (1, 0):
-            shape, _, dtype = fmt.read_array_header_1_0(f)
-        elif version in ((2, 0), (3, 0)):
-            shape, _, dtype = fmt.read_array_header_2_0(f)
-        else:
-            raise ValueError(f"unknown .npy format version {version}")
-    except (ValueError, SyntaxError, TypeError, OverflowError, EOFError) as e:
-        raise ValueError(f"{where}: not a NumPy .npy array file ({_one_line(e)})") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # (the header is a Python literal: odd ones warn as they parse)
+            version = tuple(f.read(2))
+            if version == (1, 0):
+                shape, _, dtype = fmt.read_array_header_1_0(f)
+            elif version in ((2, 0), (3, 0)):
+                shape, _, dtype = fmt.read_array_header_2_0(f)
+            else:
+                raise ValueError(f"unknown .npy format version {version}")
+    except Exception as e:  # NumPy's header parser: ValueError, SyntaxError, tokenize.TokenError, RecursionError...
+        raise ValueError(f"{where}: not a NumPy .npy array file ({_one_line(e) or type(e).__name__})") from None
     if dtype.kind not in "iuf" or dtype.fields is not None:
         raise ValueError(f"{where}: points must be real numbers, got dtype {dtype}")
     if len(shape) != 2 or shape[1] != 2:
