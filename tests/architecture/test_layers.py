@@ -26,7 +26,7 @@ FLOORS = {
     "analysis": 3,
     "polygons": 4,
     "batch": 5,
-    "studies": 6,
+    "studies": 6, "vem": 6,
     "io": 7,
     "cli": 8,
 }
