@@ -14,6 +14,7 @@ one per layer, in the order the data flows:
   `mesh_batch`);
 - `lepp.io`: every reader and writer;
 - `lepp.studies`: Table 1 statistics, Voronoi meshes, quality, plots;
+- `lepp.vem`: the lowest-order virtual element method on the meshes (`lepp.vem.poisson`);
 - `lepp.errors`: the error types and kernel error codes.
 
 Names that used to live here and moved to a subpackage still resolve
@@ -23,7 +24,7 @@ are listed in docs/changelog.md.
 
 import importlib as _importlib
 
-from . import analysis, batch, errors, io, kernels, polygons, studies, triangulation  # the subpackages
+from . import analysis, batch, errors, io, kernels, polygons, studies, triangulation, vem  # the subpackages
 from .analysis import RegionAnalysis, analyze, longest_edges_exact
 from .batch import mesh_batch
 from .errors import KernelError, MeshError
