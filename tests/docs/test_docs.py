@@ -4,9 +4,11 @@ The examples are what users copy first: a renamed function or a changed
 signature must fail here, not in their hands. Each page runs in a fresh
 folder holding the `domain.poly` its examples read (the square with a hole
 of docs/domains.md) and a `docs/` folder for the figures they save.
-Examples that need a cluster (`jax.distributed`) are skipped.
+Examples that need a cluster (`jax.distributed`) are skipped, and so are
+those that need gmsh (`import gmsh`) where it is not installed.
 """
 
+import importlib.util
 import pathlib
 import re
 
@@ -17,6 +19,7 @@ import lepp
 ROOT = pathlib.Path(__file__).parents[2]
 PAGES = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 NEEDS_A_CLUSTER = "jax.distributed"
+NEEDS_GMSH = "import gmsh"
 
 
 def _examples(page: pathlib.Path) -> list[str]:
@@ -36,7 +39,7 @@ def test_the_examples_of_a_page_run(page, tmp_path, monkeypatch):
     namespace = {"__name__": "__docs__"}
     ran = 0
     for i, code in enumerate(_examples(page)):
-        if NEEDS_A_CLUSTER in code:
+        if NEEDS_A_CLUSTER in code or (NEEDS_GMSH in code and importlib.util.find_spec("gmsh") is None):
             continue
         exec(compile(code, f"{page.name}, example {i + 1}", "exec"), namespace)
         ran += 1

@@ -305,3 +305,12 @@ def test_garbage_meshio_files_are_one_valueerror_and_silent(tmp_path, capfd, nam
         read_input(tmp_path / name)
     assert one_line(e).startswith(f"{tmp_path / name}: not a readable .{name.split('.')[1]} file (meshio as ")
     assert capfd.readouterr() == ("", "")  # meshio's own messages are dropped
+
+
+def test_the_docs_table_lists_every_extension_lepp_reads_itself():
+    import pathlib
+
+    page = (pathlib.Path(__file__).parents[2] / "docs" / "cli.md").read_text()
+    table = page[page.index("### Supported formats"):page.index("`lepp quality` and `lepp plot` read every kind")]
+    own = [r.extension for r in supported_inputs() if not r.notes.startswith("meshio")]
+    assert len(own) == 10 and all(f"`{ext}`" in table for ext in own + [".msh", ".vtu", ".vtk", ".xdmf"])
