@@ -2,7 +2,8 @@
 
 Each case gives the exact command and the one line it must print; the
 fuzz at the end feeds random bytes, truncations and token edits of valid
-files of every kind to `lepp mesh` and checks: exit 0 with a readable mesh,
+files of every kind (`.off`, `.node`/`.ele`, `.poly`, `.npy`, `.npz`, `.csv`,
+`.vtu`, `.msh`) to `lepp mesh` and checks: exit 0 with a readable mesh,
 or exit 2 with one stderr line and no traceback; the input unchanged; no
 file left behind.
 """
@@ -189,15 +190,17 @@ def _seed_files() -> dict:
     node = f"{len(pts)} 2 0 0\n" + "".join(f"{i + 1} {x:.6g} {y:.6g}\n" for i, (x, y) in enumerate(pts.tolist()))
     ele = f"{len(tris)} 3 0\n" + "".join(f"{i + 1} {a + 1} {b + 1} {c + 1}\n" for i, (a, b, c) in enumerate(tris.tolist()))
     files["node"] = {"t.node": node.encode(), "t.ele": ele.encode()}
+    files["csv"] = {"p.csv": ("x,y\n" + "".join(f"{x:.6g},{y:.6g}\n" for x, y in pts.tolist())).encode()}
     files["poly"] = {"d.poly": b"8 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 1 1\n4 0 1 1\n5 0.4 0.4 2\n6 0.6 0.4 2\n"
                               b"7 0.6 0.6 2\n8 0.4 0.6 2\n8 1\n1 1 2 1\n2 2 3 1\n3 3 4 1\n4 4 1 1\n5 5 6 2\n"
                               b"6 6 7 2\n7 7 8 2\n8 8 5 2\n1\n1 0.5 0.5\n1\n1 0.2 0.2 3 0.05\n"}
     with tempfile.TemporaryDirectory() as d:
         np.save(os.path.join(d, "p.npy"), pts)
+        np.savez(os.path.join(d, "p.npz"), pts)
         meshio.write_points_cells(os.path.join(d, "t.vtu"), np.column_stack([pts, np.zeros(len(pts))]),
                                   [("triangle", tris)], binary=False)
         write_gmsh(os.path.join(d, "g.msh"), pts, tris, group, "gmsh22")
-        for kind, name in (("npy", "p.npy"), ("vtu", "t.vtu"), ("msh", "g.msh")):
+        for kind, name in (("npy", "p.npy"), ("npz", "p.npz"), ("vtu", "t.vtu"), ("msh", "g.msh")):
             with open(os.path.join(d, name), "rb") as f:
                 files[kind] = {name: f.read()}
     return files
@@ -234,7 +237,7 @@ def _digest(folder) -> dict:
     return {n: hashlib.sha256(open(os.path.join(folder, n), "rb").read()).hexdigest() for n in os.listdir(folder)}
 
 
-FUZZ_EXAMPLES = int(os.environ.get("LEPP_FUZZ_EXAMPLES", "1500"))  # a few seconds; more for a long local run
+FUZZ_EXAMPLES = int(os.environ.get("LEPP_FUZZ_EXAMPLES", "1500"))  # ~10 s; more for a long local run
 
 
 @settings(max_examples=FUZZ_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

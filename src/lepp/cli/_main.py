@@ -222,8 +222,8 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
         if os.path.exists(ele):
             from ._background_read import read_triangle_files
 
-            if not os.path.exists(path):
-                raise CLIError(f"cannot read {path}: No such file or directory")
+            with open(path, "rb"):  # a missing or unreadable .node: the error `open` gives, as for every input
+                pass
             # A .neigh beside them is not read: building the twins by sorting
             # edge keys gives the same arrays and is faster than parsing it.
             try:

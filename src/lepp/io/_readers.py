@@ -303,6 +303,8 @@ def _read_off(path: str, want: frozenset, options: dict):
         return Triangulation.from_arrays(pts, verts.reshape(-1, 3)), "triangulation"
     if "polygons" in want:
         return Polygons(pts, off, verts, {}), "polygons"
+    if (sizes == 3).all():
+        raise _wrong_kind(path, "triangulation", want)
     i = int(np.flatnonzero(sizes != 3)[0])
     raise _wrong_kind(path, "polygons", want, f" (face {i + 1} of {sizes.size} has {sizes[i]} vertices)")
 
