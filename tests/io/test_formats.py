@@ -109,7 +109,7 @@ def test_off_and_unknown_formats(points_mesh, tmp_path):
     # polygons read from OFF plot and score like the mesh
     q0, q1 = lepp.polygon_quality(m), lepp.polygon_quality(back)
     np.testing.assert_allclose(q0.kernel_ratio, q1.kernel_ratio)
-    with pytest.raises(ValueError, match="meshio cannot write"):
+    with pytest.raises(ValueError, match="does not write '.unknown' meshes"):
         lepp.write_mesh(tmp_path / "m.unknown", m)
     with pytest.raises(ValueError, match="cells must be"):
         lepp.write_mesh(tmp_path / "m.vtu", m, cells="quads")

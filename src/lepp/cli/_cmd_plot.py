@@ -19,7 +19,7 @@ import os
 from ..studies import METRICS
 from ._cmd_quality import figure_png
 from ._domain import add_mesh_input_arguments, load_mesh_input
-from ._main import UI, CLIError, check_writable, command, stage_outputs
+from ._main import UI, CLIError, command, input_files, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -40,7 +40,9 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 @command("plot", help="draw a polygon mesh (optionally its triangulation, frontier edges, repairs, tips)",
          arguments=_arguments)
 def plot(args: argparse.Namespace, ui: UI) -> int:
-    check_writable(args.output, "-o")
+    from ..io import check_outputs, image_format
+
+    check_outputs({"-o": args.output}, input_files(args.mesh), formats={"-o": "image"})
     layers = args.triangulation or args.frontier or args.repairs or args.tips
     from ..studies import plot_mesh
 
@@ -62,7 +64,7 @@ def plot(args: argparse.Namespace, ui: UI) -> int:
         title = f"{os.path.basename(args.mesh)}: {m.num_polygons} polygons"
         if getattr(m, "tips", None) is not None:
             title += f", {m.num_tips} barrier-edge tips"
-    fmt = os.path.splitext(args.output)[1].lstrip(".").lower() or "png"
+    fmt = image_format(args.output)
     with ui.phase("plotting"), stage_outputs() as stage:
         stage(args.output, figure_png(lambda ax: plot_mesh(
             m, ax, color=color, colorbar=colorbar, show_triangulation=args.triangulation,

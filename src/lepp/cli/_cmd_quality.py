@@ -21,7 +21,7 @@ import os
 
 from ..studies import METRICS
 from ._domain import add_mesh_input_arguments, load_mesh_input
-from ._main import UI, CLIError, check_writable, command, stage_outputs
+from ._main import UI, CLIError, command, input_files, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -63,9 +63,9 @@ def figure_png(draw, dpi: int, size: float = 8.0, fmt: str = "png", points=None)
 def quality(args: argparse.Namespace, ui: UI) -> int:
     if args.bins < 1:
         raise CLIError(f"--bins must be positive, got {args.bins}")
-    for option in ("json", "plot"):
-        if getattr(args, option):
-            check_writable(getattr(args, option), f"--{option}")
+    from ..io import check_outputs, image_format
+
+    check_outputs({"--json": args.json, "--plot": args.plot}, input_files(args.mesh), formats={"--plot": "image"})
     from ..studies import plot_mesh
     from ..studies import polygon_quality
 
@@ -82,7 +82,7 @@ def quality(args: argparse.Namespace, ui: UI) -> int:
                 stage(args.plot, figure_png(lambda ax: plot_mesh(
                     m, ax, color=values, colorbar=args.metric,
                     title=f"{os.path.basename(args.mesh)}: {len(q)} polygons, {args.metric}"), args.dpi,
-                    points=m.points))
+                    fmt=image_format(args.plot), points=m.points))
     if not ui.quiet:
         print(q.report(hist=args.hist, bins=args.bins))
     return 0

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 
 from ..studies import add_stats_arguments, stats_outputs, stats_report, table_from_args
-from ._main import UI, check_writable, command, stage_outputs
+from ._main import UI, command, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -23,9 +23,9 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 @command("stats", help="the paper's Table 1 (mean ± sd over random seeds) and the Voronoi comparison",
          arguments=_arguments)
 def stats(args: argparse.Namespace, ui: UI) -> int:
-    for option in ("csv", "json", "markdown"):
-        if getattr(args, option):  # fail before a long run, not after it
-            check_writable(getattr(args, option), f"--{option}")
+    from ..io import check_outputs
+
+    check_outputs({f"--{o}": getattr(args, o) for o in ("csv", "json", "markdown")})  # before a long run
     # ui.stream: lepp's own stderr (lepp.cli._xla_log)
     table, seconds = table_from_args(args, stream=ui.stream)
     with stage_outputs() as stage:

@@ -6,8 +6,6 @@
   (Triangle switches for `.poly` input).
 - `load_mesh_input`: the mesh and its `Domain` (or None), via `lepp.io.load_mesh`
   (a triangle mesh is meshed first, a polygon mesh read as is).
-- `mesh_file_bytes`: a mesh file written by `lepp.write_mesh` (any meshio
-  format, by extension) as bytes, for `stage_outputs`.
 - `add_domain_arguments`, `input_domain_options`: the domain options of
   `lepp mesh` (`lepp.cli._main.load_input`) and of `MESH`, refused unless the
   input is a `.poly`.
@@ -16,8 +14,6 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 
 from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
@@ -71,14 +67,3 @@ def load_mesh_input(args: argparse.Namespace):
     from ..io import load_mesh
 
     return load_mesh(args.mesh, repair=args.repair, **input_domain_options(args, args.mesh))
-
-
-def mesh_file_bytes(path: str, mesh, **write_options) -> bytes:
-    """The bytes `lepp.write_mesh(path, mesh, **write_options)` writes (format from `path`'s extension)."""
-    from ..io import write_mesh
-
-    with tempfile.TemporaryDirectory() as folder:
-        tmp = os.path.join(folder, os.path.basename(path))
-        write_mesh(tmp, mesh, **write_options)
-        with open(tmp, "rb") as f:
-            return f.read()

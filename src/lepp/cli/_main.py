@@ -1,7 +1,7 @@
 """The `lepp` command (also `python -m lepp`).
 
     lepp mesh INPUT -o OUT.off [--stats STATS.json] [--repair max-area|middle|none]
-                               [--triangulator triangle|scipy] [-v] [-q]
+                               [--triangulator triangle|scipy] [--cells polygon|triangle] [-v] [-q]
     lepp mesh --random N [--seed S] -o OUT.off ...
 
 Adding a subcommand
@@ -27,10 +27,15 @@ edit) with a function registered by `@command`:
 Rules for subcommand modules: import heavy optional packages (matplotlib)
 inside the function, not at module level; report bad input by raising
 `CLIError`, `ValueError` or `OSError` (`main` prints the one-line
-`lepp: error: ...` and exits with status 2, no traceback); write outputs with
-`stage_outputs` (temporary files renamed at the end, so a failure leaves no
-partial file); time phases with `ui.phase(name)`, which also shows progress
-on a terminal (or always with `--verbose`).
+`lepp: error: ...` and exits with status 2, no traceback; so do a
+`MemoryError` and scipy's `QhullError`; any other exception is a bug: exit
+status 1, one line asking to report it, the traceback only with `-v`);
+check every output with `lepp.io.check_outputs` before any work (format,
+folder, not an input: `input_files(path)` lists the files an input names)
+and write them with `stage_outputs` (unnamed files committed together at the
+end, so a failure or a kill leaves no partial or temporary file); time
+phases with `ui.phase(name)`, which also shows progress on a terminal (or
+always with `--verbose`).
 
 JAX's persistent compilation cache is enabled by `main` only (never on
 library import), in `$LEPP_CACHE_DIR`, else `$XDG_CACHE_HOME/lepp/jax`, else
@@ -45,9 +50,11 @@ import dataclasses
 import importlib
 import os
 import pkgutil
+import re
 import sys
 import threading
 import time
+import traceback
 from typing import Callable, Iterator
 
 from ..polygons import REPAIR_NAMES
@@ -55,9 +62,10 @@ from ._errors import CLIError
 from ._xla_log import live_stderr, xla_log_filtered
 
 __all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments", "check_input", "load_input",
-           "check_writable", "stage_outputs"]
+           "input_files", "stage_outputs"]
 
 EXIT_INPUT = 2  # unreadable or invalid input, bad usage
+EXIT_BUG = 1  # an internal error
 
 
 @dataclasses.dataclass(frozen=True)
@@ -157,13 +165,49 @@ class UI:
 # -- shared helpers for subcommands ----------------------------------------
 
 
+# `lepp mesh --random N` peaks at about 600 bytes a point (1e6 points); the points, the triangulation and the
+# labels alone take over 200, so larger counts than memory / 200 cannot run at all and are refused up front
+_MIN_BYTES_PER_POINT = 200
+
+
+def _memory_bytes() -> int | None:
+    """Physical memory of this machine in bytes (None where unknown)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def _bytes_text(n: float) -> str:
+    for unit in ("bytes", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.3g} {unit}"
+        n /= 1000
+
+
 def _positive_int(text: str) -> int:
+    """A point count for `--random` (`1e6` allowed): at least 3, and arrays that fit in this machine's memory."""
     try:
         n = int(float(text)) if "e" in text.lower() else int(text)
     except (ValueError, OverflowError):
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if n < 3:
         raise argparse.ArgumentTypeError(f"need at least 3 points, got {n}")
+    memory = _memory_bytes()
+    if memory and n * _MIN_BYTES_PER_POINT > memory:
+        raise argparse.ArgumentTypeError(
+            f"{text} points need more than {_bytes_text(n * _MIN_BYTES_PER_POINT)} of memory; this machine has "
+            f"{_bytes_text(memory)} (at most about {memory // _MIN_BYTES_PER_POINT:.2g} points)")
+    return n
+
+
+def _seed(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {n}")
     return n
 
 
@@ -178,7 +222,7 @@ def add_input_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("input", nargs="?", metavar="INPUT", help=INPUT_HELP)
     p.add_argument("--random", type=_positive_int, metavar="N",
                    help="instead of INPUT: N uniform random points in the unit square (1e6 allowed)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed for --random (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, metavar="S", help="seed for --random (default 0)")
     p.add_argument("--triangulator", choices=("triangle", "scipy"), default="triangle",
                    help="Delaunay triangulator for point input (default triangle)")
 
@@ -244,45 +288,43 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
     return data, {"input": path, "triangulation": args.triangulator}
 
 
-def check_writable(path: str, option: str) -> None:
-    """Raise `CLIError` unless `path` can be written (its folder exists, is writable; not a folder)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path):
-        raise CLIError(f"{option} {path}: is a folder")
-    if not os.path.isdir(folder):
-        raise CLIError(f"{option} {path}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise CLIError(f"{option} {path}: folder {folder} is not writable")
-
+def input_files(path: str | None) -> list[str]:
+    """The files an input path names, for `lepp.io.check_outputs`: itself, Triangle's `.node`, `.ele` and
+    `.neigh` for any of them, and `FILE.npz` for `FILE.npz:NAME` (an array of it)."""
+    if path is None:
+        return []
+    low = path.lower()
+    for ext in (".node", ".ele", ".neigh"):
+        if low.endswith(ext):
+            return [path[: -len(ext)] + e for e in (".node", ".ele", ".neigh")]
+    npz = re.fullmatch(r"(.+\.npz):[^/\\:]+", path, re.IGNORECASE)
+    return [path, npz.group(1)] if npz else [path]
 
 
 @contextlib.contextmanager
 def stage_outputs() -> Iterator[Callable]:
-    """Stage output files, renamed into place together when the block ends without error.
+    """Stage output files; they replace their targets together when the block ends without error.
 
-    `stage(path, data)` writes `data` (bytes or an iterable of bytes) to a
-    temporary file beside `path`; on an error every staged file is removed.
+    `stage(path, data)` writes `data` (bytes, an iterable of bytes, or a
+    callable `write(p)` writing the file at `p`; see `lepp.io.stage_file`)
+    to an unnamed file in `path`'s folder. When the block ends they are
+    committed in order (`lepp.io.commit_files`); on an error every staged
+    file is dropped and the targets are untouched.
     """
-    from ..io import commit_file, discard_file, stage_file
+    from ..io import commit_files, discard_file, stage_file
 
-    staged: list[tuple[str, str]] = []
+    staged = []
 
     def stage(path, data) -> None:
-        staged.append((stage_file(path, data), path))
+        staged.append(stage_file(path, data))
 
     try:
         yield stage
     except BaseException:
-        for tmp, _ in staged:
-            discard_file(tmp)
+        for s in staged:
+            discard_file(s)
         raise
-    for i, (tmp, path) in enumerate(staged):
-        try:
-            commit_file(tmp, path)
-        except BaseException:
-            for t, _ in staged[i + 1 :]:
-                discard_file(t)
-            raise
+    commit_files(staged)
 
 
 # -- lepp mesh --------------------------------------------------------------
@@ -293,7 +335,11 @@ def _mesh_arguments(p: argparse.ArgumentParser) -> None:
 
     add_input_arguments(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.off",
-                   help="polygon mesh: .off, or .vtu/.vtk/... (meshio, with per-polygon cell data)")
+                   help="polygon mesh: .off, .vtu (ParaView), .vtk, .ply, .obj (meshio, with per-polygon cell data "
+                        "where the format has it); with --cells triangle also .msh, .stl...")
+    p.add_argument("--cells", choices=("polygon", "triangle"), default="polygon",
+                   help="cells of the output: one per polygon (default), or the triangles, each with its "
+                        "polygon's data (for formats that hold triangles only: gmsh .msh, .stl...)")
     p.add_argument("--stats", metavar="STATS.json", help="also write counts and per-phase times (JSON)")
     p.add_argument("--repair", choices=REPAIR_NAMES, default="max-area",
                    help="barrier-edge repair criterion (default max-area, the paper's)")
@@ -321,13 +367,15 @@ def _mesh_warm_up(repair: str) -> Callable[[int, int], None]:
 
 @command("mesh", help="polygon mesh of terminal-edge regions (OFF)", arguments=_mesh_arguments)
 def mesh_command(args: argparse.Namespace, ui: UI) -> int:
+    from ..io import check_outputs, mesh_format
+
     check_input(args)
-    check_writable(args.output, "-o")
-    if args.stats:
-        check_writable(args.stats, "--stats")
+    check_outputs({"-o": args.output, "--stats": args.stats}, input_files(args.input), formats={"-o": "mesh"},
+                  cells=args.cells)
+    args.mesh_format = mesh_format(args.output, args.cells)
+    own_off = args.mesh_format == "off" and args.cells == "polygon"  # lepp's OFF writer, not meshio's
     with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
-        data, source = load_input(args, warm_up=_mesh_warm_up(args.repair),
-                                  vertex_text=args.output.lower().endswith(".off"))
+        data, source = load_input(args, warm_up=_mesh_warm_up(args.repair), vertex_text=own_off)
     try:
         return _mesh_and_write(args, ui, data, source)
     finally:
@@ -336,7 +384,7 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
 
 
 def _mesh_and_write(args: argparse.Namespace, ui: UI, data, source: dict) -> int:
-    from ..io import mesh_stats, off_file_chunks, stats_json
+    from ..io import mesh_stats, off_file_chunks, stats_json, write_mesh
     from ..polygons import mesh
     from ..triangulation import Triangulation
 
@@ -355,13 +403,13 @@ def _mesh_and_write(args: argparse.Namespace, ui: UI, data, source: dict) -> int
     seconds["mesh"] = ui.times["meshing"]  # labels_regions + repair + boundary
     with stage_outputs() as stage:
         with ui.phase("writing " + os.path.basename(args.output)):
-            if args.output.lower().endswith(".off"):
+            if args.mesh_format == "off" and args.cells == "polygon":
                 text = args.vertex_text.result() if args.vertex_text is not None else None
                 stage(args.output, off_file_chunks(m, text))
             else:
-                from ._domain import mesh_file_bytes
-
-                stage(args.output, mesh_file_bytes(args.output, m, domain=getattr(args, "domain", None)))
+                domain = getattr(args, "domain", None)
+                stage(args.output, lambda path: write_mesh(path, m, domain=domain, cells=args.cells,
+                                                           file_format=args.mesh_format))
         seconds["write_off"] = ui.times["writing " + os.path.basename(args.output)]
         seconds["total"] = time.perf_counter() - ui.t_start + seconds["startup"]
         counts = m.counts()
@@ -476,19 +524,59 @@ def _run(argv: list[str] | None) -> int:
     ui.t_start = t_start
     ui.times["startup"] = startup
     cached = _enable_compilation_cache()
-    from ..errors import KernelError
-
     try:
         with xla_log_filtered() if cached else contextlib.nullcontext():
             return COMMANDS[args.command].run(args, ui) or 0
-    except (CLIError, ValueError, OSError, KernelError) as e:  # MeshError is a KernelError
-        msg = " ".join(str(e).split()) or type(e).__name__
-        if isinstance(e, OSError) and e.filename and e.strerror:
-            msg = f"{e.filename}: {e.strerror}"
-        sys.stderr.write(f"lepp: error: {msg}\n")
-        return EXIT_INPUT
     except KeyboardInterrupt:
         sys.stderr.write("lepp: interrupted\n")
         return 130
+    except (Exception, SystemExit) as e:  # SystemExit: a dependency's sys.exit
+        status, line = _error_line(e, args)
+        if status == EXIT_BUG and args.verbose:
+            traceback.print_exception(e, file=sys.stderr)
+        sys.stderr.write(line + "\n")
+        return status
     finally:
         ui.close()
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split())
+
+
+def _source(args: argparse.Namespace) -> str:
+    """The input of the command, for messages: its path, or `--random N`."""
+    path = getattr(args, "input", None) or getattr(args, "mesh", None)
+    if path:
+        return path
+    return f"--random {args.random}" if getattr(args, "random", None) is not None else f"lepp {args.command}"
+
+
+def _error_line(e: BaseException, args: argparse.Namespace) -> tuple[int, str]:
+    """`(exit status, one line)` for an exception out of a subcommand.
+
+    Errors a user can cause give status 2 and `lepp: error: ...`: `CLIError`,
+    `ValueError`, `OSError` (as `FILE: reason`), lepp's `KernelError`, a
+    `MemoryError` and scipy's `QhullError` (its first line, naming the
+    input). Anything else is an internal error: status 1.
+    """
+    from ..errors import KernelError
+
+    if isinstance(e, (CLIError, ValueError, OSError, KernelError)):  # MeshError is a KernelError
+        msg = _one_line(e) or type(e).__name__
+        if isinstance(e, OSError) and e.filename and e.strerror:
+            msg = f"{e.filename}: {e.strerror}"
+        return EXIT_INPUT, f"lepp: error: {msg}"
+    if isinstance(e, MemoryError):
+        return EXIT_INPUT, f"lepp: error: {_source(args)}: not enough memory ({_one_line(e) or 'MemoryError'})"
+    spatial = sys.modules.get("scipy.spatial")
+    if spatial is not None and isinstance(e, getattr(spatial, "QhullError", ())):
+        first = next((line.strip() for line in str(e).splitlines() if line.strip()), "QhullError")
+        return EXIT_INPUT, f"lepp: error: {_source(args)}: Qhull cannot triangulate the points: {first}"
+    if isinstance(e, SystemExit):
+        what = f"a dependency called sys.exit({e.code!r})"
+    else:
+        what = f"{type(e).__name__}: {_one_line(e)}" if _one_line(e) else type(e).__name__
+    hint = "" if args.verbose else "; -v shows the traceback"
+    return EXIT_BUG, (f"lepp: internal error: {what} (a bug in lepp: please report it with the command that "
+                      f"gave it{hint})")

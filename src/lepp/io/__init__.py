@@ -3,6 +3,8 @@
 Every input goes through one reader table (`read_input`, `supported_inputs`).
 """
 
+from ._atomic import Staged, commit_file, commit_files, discard_file, stage_file
+from ._outputs import MESH_OUTPUTS, check_outputs, image_format, mesh_format
 from ._formats import Polygons, polygon_cell_data, write_mesh
 from ._pslg import PSLG, Domain, mesh_domain, read_poly, triangulate_pslg, write_poly
 from ._readers import (
@@ -17,15 +19,12 @@ from ._readers import (
     supported_inputs,
 )
 from ._text import (
-    commit_file,
-    discard_file,
     mesh_stats,
     off_bytes,
     off_chunks,
     off_file_chunks,
     off_vertex_chunks,
     read_off,
-    stage_file,
     stats_json,
     write_off,
     write_stats_json,
@@ -55,7 +54,13 @@ __all__ = [
     "write_stats_json",
     "stage_file",
     "commit_file",
+    "commit_files",
     "discard_file",
+    "Staged",
+    "check_outputs",
+    "mesh_format",
+    "image_format",
+    "MESH_OUTPUTS",
     "PSLG",
     "Domain",
     "read_poly",

@@ -23,6 +23,8 @@ import os
 import numpy as np
 
 from ..polygons import PolygonMesh, Polygons, meshio_cell_blocks, shoelace_areas  # Polygons: the one CSR polygon type
+from ._atomic import _atomic_write
+from ._outputs import mesh_format
 
 __all__ = ["Polygons", "write_mesh", "polygon_cell_data"]
 
@@ -68,9 +70,13 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
 
     **Arguments:**
 
-    - `path`: output file; the format follows the extension (`.vtu`, `.vtk`,
-      `.xdmf`, ... anything meshio writes) or `file_format` (a meshio format
-      name). `.off` is written by lepp's own OFF writer (no cell data).
+    - `path`: output file. Without `file_format` the format follows the
+      extension (`lepp.io.mesh_format`: `.off`, `.vtu`, `.vtk`, `.ply`,
+      `.obj`; with `cells="triangle"` also `.msh` (gmsh), `.stl`...; others are
+      a `ValueError`) and the file is replaced atomically (`stage_file`).
+      With `file_format` (a meshio format name, or `"off"`) the file is
+      written straight to `path`, for callers that stage it themselves. An
+      `.off` of polygons is written by lepp's own OFF writer (no cell data).
     - `mesh`: a `PolygonMesh` (or `Polygons`, or any object with `points`,
       `offsets`, `vertices`).
     - `quality`: a `PolygonQuality` to write (computed when None); `domain`:
@@ -86,10 +92,14 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
     path = os.fspath(path)
     if cells not in ("polygon", "triangle"):
         raise ValueError(f"cells must be 'polygon' or 'triangle', got {cells!r}")
-    if path.lower().endswith(".off") and file_format in (None, "off") and cells == "polygon":
-        from ._text import write_off
+    fmt = file_format or mesh_format(path, cells)
+    if fmt == "off" and cells == "polygon":
+        from ._text import off_file_chunks
 
-        write_off(path, mesh)
+        if file_format is None:
+            _atomic_write(path, off_file_chunks(mesh))
+        else:
+            _write_now(path, off_file_chunks(mesh))
         return
     meshio = _meshio()
     data = polygon_cell_data(mesh, quality, domain)
@@ -117,6 +127,14 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
         cd = {name: [v[sel] for sel in parts] for name, v in data.items()}
     out = meshio.Mesh(pts3, blocks, cell_data=cd)
     try:
-        out.write(path, file_format=file_format)
-    except (meshio.ReadError, meshio.WriteError, KeyError) as e:  # ReadError: unknown extension
+        if file_format is None:  # the staged file's path has no extension: the format is given
+            _atomic_write(path, lambda p: out.write(p, file_format=fmt))
+        else:
+            out.write(path, file_format=fmt)
+    except (meshio.ReadError, meshio.WriteError, KeyError) as e:  # ReadError: unknown format name
         raise ValueError(f"meshio cannot write {path}: {e}") from None
+
+
+def _write_now(path: str, chunks) -> None:
+    with open(path, "wb") as f:
+        f.writelines(chunks)

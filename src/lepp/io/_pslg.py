@@ -401,7 +401,10 @@ def triangulate_pslg(
     if tris is None or len(tris) == 0:
         hint = "" if convex_hull else " (is the outer boundary segmented? try convex_hull=True, lepp --convex-hull)"
         raise ValueError(f"Triangle produced no triangles with switches {sw!r}{hint}")
-    tri = Triangulation.from_arrays(out["vertices"], tris, out["neighbors"])
+    try:
+        tri = Triangulation.from_arrays(out["vertices"], tris, out["neighbors"])
+    except ValueError as e:
+        raise ValueError(_added_vertex_named(str(e), p.vertices.shape[0], out["vertices"])) from None
     segs = np.asarray(out.get("segments", np.zeros((0, 2))), dtype=np.int32).reshape(-1, 2)
     smk = np.asarray(out.get("segment_markers", np.zeros(len(segs))), dtype=np.int32).reshape(-1)
     T = tri.num_triangles
@@ -414,6 +417,23 @@ def triangulate_pslg(
     # edges between different attributes (normally segments already; Triangle
     # spreads attributes across unsegmented edges, so this only adds safety)
     return Domain(_attribute_interfaces(tri, attr), segs, smk, attr, p, sw)
+
+
+def _added_vertex_named(message: str, num_input: int, vertices: np.ndarray) -> str:
+    """`message` of a check of Triangle's output, saying so when the vertex it names is one Triangle added.
+
+    Vertex indices `>= num_input` (the PSLG's vertex count) are Triangle's:
+    where segments cross, or Steiner points.
+    """
+    m = re.match(r"vertex (\d+) ", message)
+    if m is None or int(m.group(1)) < num_input:
+        return message
+    v = int(m.group(1))
+    x, y = (float(c) for c in vertices[v])
+    rest = message[m.end():].split(";")[0]
+    return (f"vertex {v} (0-based), which Triangle added at ({x:.17g}, {y:.17g}) where segments cross (the PSLG "
+            f"has {num_input} vertices), {rest}: the domain is pinched at that crossing; its parts must meet "
+            "along edges, not at one point")
 
 
 def _attribute_interfaces(tri: Triangulation, attributes: np.ndarray) -> Triangulation:

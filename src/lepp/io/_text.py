@@ -17,8 +17,8 @@ lines:
   structure (how many numbers each line holds, needed for OFF polygons) comes
   from per-line token counts computed on the bytes.
 
-Writers replace their output atomically: they write a temporary file in the
-same folder and `os.replace` it, so a failed write leaves no partial file.
+Writers replace their output atomically (`lepp.io._atomic`): a failed or
+killed write leaves the old file and no temporary file.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..triangulation import parse_numbers
+from ._atomic import _atomic_write
 
 __all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json"]
 
@@ -343,45 +344,6 @@ def off_bytes(points, offsets, vertices) -> bytes:
     return b"".join(off_chunks(points, offsets, vertices))
 
 
-def stage_file(path, data) -> str:
-    """Write `data` (bytes, or an iterable of bytes) to a new temporary file beside `path`.
-
-    Returns the temporary path; `commit_file` renames it to `path`. On error
-    the temporary file is removed and the exception propagates.
-    """
-    path = os.fspath(path)
-    folder, name = os.path.split(os.path.abspath(path))
-    tmp = os.path.join(folder, f".{name}.{os.getpid()}.{os.urandom(4).hex()}.tmp")
-    try:
-        with open(tmp, "xb") as f:
-            for chunk in [data] if isinstance(data, bytes) else data:
-                f.write(chunk)
-    except BaseException:
-        discard_file(tmp)
-        raise
-    return tmp
-
-
-def commit_file(tmp: str, path) -> None:
-    """Atomically replace `path` by the staged file `tmp`."""
-    try:
-        os.replace(tmp, os.fspath(path))
-    except BaseException:
-        discard_file(tmp)
-        raise
-
-
-def discard_file(tmp: str) -> None:
-    try:
-        os.unlink(tmp)
-    except OSError:
-        pass
-
-
-def _atomic_write(path, data) -> None:
-    commit_file(stage_file(path, data), path)
-
-
 def write_off(path, mesh) -> None:
     """Write a `PolygonMesh` as an OFF file.
 
@@ -510,7 +472,12 @@ def mesh_stats(mesh, extra: dict | None = None) -> dict:
     Keys: `vertices`, `triangles`, `terminal_edge_regions`,
     `barrier_edge_tips`, `polygons`, `repair` (`PolygonMesh.counts()`), then
     `mean_polygon_edges`, `max_polygon_edges` and `seconds` (per-phase times
-    in seconds, from `mesh.timings`). `extra` entries are added at the top
+    in seconds, from `mesh.timings`). With `repair="polylla"` also
+    `polylla_fixes` (`{count, tips, polygons}`: the reference polygons lepp
+    fixed, their missed tips and the ids of the polygons that replace them)
+    and `polylla_reference` (the counts the C++ reference reports:
+    `n_polygons`, `n_barrier_edge_tips`, `n_polygons_to_repair`,
+    `n_polygons_added_after_repair`). `extra` entries are added at the top
     level, except `extra["seconds"]`, which is merged into `seconds`.
     """
     d = {k: (v if isinstance(v, str) else int(v)) for k, v in mesh.counts().items()}
@@ -518,6 +485,10 @@ def mesh_stats(mesh, extra: dict | None = None) -> dict:
     d["mean_polygon_edges"] = float(sizes.mean()) if sizes.size else 0.0
     d["max_polygon_edges"] = int(sizes.max()) if sizes.size else 0
     d["seconds"] = {k: float(v) for k, v in mesh.timings.items()}
+    fixes = getattr(mesh, "polylla_fixes", None)
+    if fixes is not None:
+        d["polylla_fixes"] = {"count": fixes.count, "tips": fixes.tips.tolist(), "polygons": fixes.polygons.tolist()}
+        d["polylla_reference"] = dict(fixes.reference)
     for k, v in (extra or {}).items():
         if k == "seconds":
             d["seconds"].update({kk: float(vv) for kk, vv in v.items()})
