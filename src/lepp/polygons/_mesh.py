@@ -18,6 +18,7 @@ from ..kernels import is_frontier, per_half_edge
 from ..triangulation import Triangulation, fine_bucket_size, normalization_exponent, scaled
 from ._boundary import tree_walk
 from ._csr import CSRPolygons
+from ._polylla import PolyllaFixes, polylla_fields
 from ._repair import (
     Criterion,
     Repair,
@@ -57,9 +58,15 @@ class PolygonMesh(CSRPolygons):
     - `tips_per_polygon`: `(P,)` int32, tips repaired inside each polygon.
     - `repair`: the criterion used; `num_regions`: terminal-edge regions.
     - `timings`: seconds per phase.
+    - `polylla_fixes`: with `repair="polylla"`, a `PolyllaFixes` (the
+      polygons lepp fixed where the C++ reference leaves them non-simple,
+      and the reference's own counts); None otherwise.
 
     With `repair="none"` the polygons are the regions and may be non-simple;
-    otherwise every polygon is simple.
+    otherwise every polygon is simple. With `repair="polylla"` the polygons
+    are those of the C++ reference and in its order, each starting where its
+    OFF output starts it (`lepp.polygons._polylla`; labels and regions from
+    its longest-edge rule), apart from the `polylla_fixes`.
     """
 
     points: np.ndarray
@@ -76,6 +83,7 @@ class PolygonMesh(CSRPolygons):
     num_regions: int
     triangulation: Triangulation
     timings: dict = dataclasses.field(default_factory=dict, compare=False)
+    polylla_fixes: PolyllaFixes | None = None
 
     @property
     def num_tips(self) -> int:
@@ -122,7 +130,9 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
     - `data`: a `Triangulation`, or `(V, 2)` points (array-like) to Delaunay-triangulate.
     - `repair`: `"max-area"` (the paper's criterion, default), `"middle"`
-      (the Polylla C++ criterion) or `"none"` (keep non-simple regions).
+      (the Polylla C++ criterion), `"none"` (keep non-simple regions) or
+      `"polylla"` (the Polylla C++ code's own polygons, in its order, with
+      its non-simple ones fixed; see `PolygonMesh`).
     - `triangulator`: `"triangle"` or `"scipy"`, for point input.
     - `pad`: run the kernels on arrays padded to `fine_bucket_size` (at most
       25 % larger), so that inputs of similar sizes share compiled kernels
@@ -137,6 +147,10 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     with _timed(times, "triangulate"):  # phase 1
         user_tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
     tri = _padded(user_tri) if pad else user_tri
+    if repair == Repair.POLYLLA:  # the reference's own algorithm (lepp/polygons/_polylla.py)
+        fields = polylla_fields(tri, user_tri.num_triangles, lambda phase: _timed(times, phase))
+        return PolygonMesh(points=np.asarray(user_tri.points), repair=repair.value, triangulation=user_tri,
+                           timings=times, **fields)
     with _timed(times, "labels_regions"):  # phases 2-3, JAX kernels
         st = _label_and_group(tri)
     with _timed(times, "repair"):  # phase 5, host: cut the regions at their barrier-edge tips

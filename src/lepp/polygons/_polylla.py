@@ -51,10 +51,10 @@ import numpy as np
 from ..analysis import labels_and_regions
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import EdgeLabel, is_frontier
-from ..triangulation import Triangulation, next_half_edge
+from ..triangulation import Triangulation, next_half_edge, normalization_exponent, scaled
 from ._boundary import tree_walk
 from ._csr import polygon_rings, ranks
-from ._repair import mark_cuts
+from ._repair import mark_cuts, separate
 from ._trees import cut_links, tree_links
 
 __all__ = ["PolyllaFixes", "polylla_fields", "reference_longest"]
@@ -64,27 +64,25 @@ __all__ = ["PolyllaFixes", "polylla_fields", "reference_longest"]
 class PolyllaFixes:
     """What lepp changed of the reference's output, and the reference's own counts.
 
-    - `polygons`: `(F,)` int32 ascending ids of the output polygons made by
-      the fixes: each polygon the reference leaves non-simple (a tip at the
-      end of its walk's first half-edge, which it does not look at) is cut
-      there at the middle edge, and its pieces take its place.
-    - `tips`: `(n,)` int32, the tips the reference misses, one per fixed
-      reference polygon (so `n` polygons of the reference are replaced by
-      the `F` listed here).
+    - `count`: the number of reference polygons lepp fixed (the reference
+      leaves them non-simple).
+    - `polygons`: `(F,)` int32 ascending ids of the output polygons that
+      replace them (each fixed polygon is cut into two or more, in its place).
+    - `tips`: `(n,)` int32 sorted, the tips the reference misses (at the end
+      of a walk's first half-edge, which it does not look at): cut as it cuts
+      the others. The rarer fixed polygons without a missed tip (a barrier
+      edge without tips, or a vertex touched twice) are cut as lepp's other
+      modes cut them (`lepp.polygons.separate`).
     - `reference`: the counts of the reference's statistics JSON for this
-      triangulation, as it computes them: `n_polygons`,
+      triangulation, as it computes them (Python ints): `n_polygons`,
       `n_barrier_edge_tips` (the tips it finds), `n_polygons_to_repair`,
-      `n_polygons_added_after_repair` (Python ints).
+      `n_polygons_added_after_repair`.
     """
 
+    count: int
     polygons: np.ndarray
     tips: np.ndarray
     reference: dict
-
-    @property
-    def count(self) -> int:
-        """Number of reference polygons lepp fixed."""
-        return int(self.tips.size)
 
 
 def reference_longest(points, triangles) -> np.ndarray:
@@ -124,36 +122,50 @@ def polylla_fields(tri: Triangulation, num_triangles: int, timed) -> dict:
     """
     with timed("labels_regions"):
         st = _Walker.of(tri)
-    with timed("repair"):  # the reference's walks and cuts, then lepp's fixes
+    with timed("repair"):  # the reference: walks, tips from each walk's second half-edge on, all cut at once
         walk = st.walk(np.zeros(0, np.int64))
         polys = walk.emit(_cw_to_frontier(st.seeds, st.twins, st.frontier))
-        # the reference: tips looked for from each walk's second half-edge on, all of a polygon cut at once
         found = _tips_in_walks(*polys[:3], st.twins, skip_first=True)
         cuts = st.middle_edges(found, walk.frontier)
-        walk, polys, added = st.restart(polys, found, cuts, np.zeros(0, np.int64))
+        walk, polys, _, added = st.restart(polys, *_popped(found, cuts, st.twins), cuts)
         repaired = int(np.unique(found.owner).size)
         reference = {"n_polygons": int(polys[0].size - 1), "n_barrier_edge_tips": int(found.tips.size),
                      "n_polygons_to_repair": repaired, "n_polygons_added_after_repair": int(added.sum())}
-        # lepp's fix: the tips it missed (at the end of a walk's first half-edge), cut the same way
+    with timed("boundary"):  # lepp's fixes of the polygons the reference leaves non-simple
+        ref_id = np.arange(polys[0].size - 1)
+        fixed = np.zeros(ref_id.size, bool)
         missed = _tips_in_walks(*polys[:3], st.twins, skip_first=False)
-        fixed = np.zeros(0, np.int64)
-        if missed.tips.size:
+        if missed.tips.size:  # cut the same way: middle edges, pieces off a stack, in the polygon's place
             more = st.middle_edges(missed, walk.frontier)
-            walk, polys, pieces = st.restart(polys, missed, more, cuts)
-            fixed = np.flatnonzero(pieces)
-            if _tips_in_walks(*polys[:3], st.twins, skip_first=False).tips.size:
-                raise_on_error(ErrorCode.BROKEN_TREES, "polylla repair", MeshError)  # cannot happen: cuts end tips
+            cuts = np.concatenate([cuts, more])
+            walk, polys, came, pieces = st.restart(polys, *_popped(missed, more, st.twins), cuts)
+            ref_id, fixed = ref_id[came], fixed[came] | pieces
+        for _ in range(_MAX_SEPARATIONS):  # no tip left: a barrier edge without tips, or a pinch
+            bad = _non_simple(polys[0], polys[1])
+            if not bad.size:
+                break
+            more = separate(st.separation_pairs(polys, bad), st.area_points, st.tris, walk.parent.copy(), st.region)
+            cuts = np.concatenate([cuts, more])
+            pos, _, _, _, owner = polygon_rings(polys[0], bad)  # pieces in walk order, each from its first half-edge
+            walk, polys, came, pieces = st.restart(polys, bad[owner], polys[2][pos], cuts)
+            ref_id, fixed = ref_id[came], fixed[came] | pieces
+        else:
+            raise_on_error(ErrorCode.BROKEN_TREES, "polylla separation", MeshError)  # cannot happen: cuts separate
     off, verts, hes, poly = polys
     barrier = np.concatenate([found.barrier, missed.barrier])
     T = num_triangles
+    fixes = PolyllaFixes(int(np.unique(ref_id[fixed]).size), np.flatnonzero(fixed).astype(np.int32),
+                         np.sort(missed.tips).astype(np.int32), reference)
     return dict(
         offsets=off, vertices=verts.astype(np.int32), half_edges=hes.astype(np.int32),
         polygon_of_triangle=poly[:T], region_of_triangle=st.region[:T], labels=st.labels[: 3 * T],
         frontier=walk.frontier[: 3 * T], tips=np.sort(np.concatenate([found.tips, missed.tips])).astype(np.int32),
         tips_per_polygon=np.bincount(poly[barrier // 3], minlength=off.size - 1).astype(np.int32),
-        num_regions=st.num_regions,
-        polylla_fixes=PolyllaFixes(fixed.astype(np.int32), np.sort(missed.tips).astype(np.int32), reference),
+        num_regions=st.num_regions, polylla_fixes=fixes,
     )
+
+
+_MAX_SEPARATIONS = 16  # rounds of `separate` (one is the rule: barrier edges, then pinches)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -182,6 +194,27 @@ def _tips_in_walks(off, verts, hes, twins, skip_first: bool) -> _Tips:
                  np.arange(q.size) - np.searchsorted(o, o, side="left"))
 
 
+def _popped(found: _Tips, cuts, twins):
+    """`(owner, half_edges)`: the reference's stack of each cut polygon in pop order.
+
+    Per cut (in walk order) `t1 = cut` and `t2 = twin(t1)` are pushed; the
+    last pushed is popped first.
+    """
+    pushed = np.column_stack([cuts, twins[cuts]]).reshape(-1)
+    owner = np.repeat(found.owner, 2)
+    depth = np.column_stack([2 * found.rank, 2 * found.rank + 1]).reshape(-1)
+    order = np.lexsort((-depth, owner))
+    return owner[order], pushed[order]
+
+
+def _non_simple(off, verts) -> np.ndarray:
+    """Ids of the CSR polygons with a repeated vertex, `(Q,)` int64 ascending."""
+    owner = np.repeat(np.arange(off.size - 1), np.diff(off))
+    key = owner * (int(verts.max(initial=0)) + 1) + verts
+    key.sort()
+    return np.unique(key[1:][key[1:] == key[:-1]] // (int(verts.max(initial=0)) + 1))
+
+
 def _cw_to_frontier(h, twins, frontier) -> np.ndarray:
     """The first frontier half-edge rotating clockwise (`next(twin(x))`) around the origin of each `h`,
     from `h` itself (the reference's `search_frontier_edge`). `(n,)` int64. Host."""
@@ -196,10 +229,12 @@ def _cw_to_frontier(h, twins, frontier) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class _Walk:
-    """One state of the cuts: its frontier `(3T,)` bool and the tree walk of its polygons (CSR,
-    `poly` `(T,)` the walk polygon of every triangle, `T` for padding)."""
+    """One state of the cuts: its frontier `(3T,)` bool, its tree forest `parent` `(T,)` int64
+    and the tree walk of its polygons (CSR; `poly` `(T,)` int32 the walk polygon of every
+    triangle, `T` for padding)."""
 
     frontier: np.ndarray
+    parent: np.ndarray
     offsets: np.ndarray
     vertices: np.ndarray
     half_edges: np.ndarray
@@ -214,7 +249,9 @@ class _Walk:
         at[self.half_edges] = np.arange(self.half_edges.size)
         s = at[np.asarray(starts, dtype=np.int64)]
         p = np.searchsorted(off, s, side="right") - 1
-        if s.size != P or (s < 0).any() or np.unique(p).size != P:
+        seen = np.zeros(P, bool)
+        seen[p] = True
+        if s.size != P or (s < 0).any() or not seen.all():
             raise_on_error(ErrorCode.BROKEN_TREES, "polylla walk starts", MeshError)  # cannot happen
         sizes = off[p + 1] - off[p]
         owner = np.repeat(np.arange(P), sizes)
@@ -241,6 +278,7 @@ class _Walker:
     frontier: np.ndarray  # (3T,) bool, region borders
     links: np.ndarray  # (T, 4) int32 `tree_links` before any cut
     seeds: np.ndarray  # (R,) int64 ascending seed half-edges, one per region
+    area_points: np.ndarray  # (V, 2) float64, the points scaled by a power of two for areas
 
     @classmethod
     def of(cls, tri: Triangulation) -> "_Walker":
@@ -260,12 +298,14 @@ class _Walker:
         seed = ((labels == EdgeLabel.TERMINAL) & (h < cut)) | (labels == EdgeLabel.BOUNDARY_TERMINAL)
         return cls(np.asarray(tri.triangles), np.asarray(tri.twins).astype(np.int64), valid, longest, labels,
                    np.asarray(reg.region), np.asarray(reg.parent).astype(np.int64), int(reg.num_regions),
-                   frontier, links, np.flatnonzero(seed & valid3))
+                   frontier, links, np.flatnonzero(seed & valid3),
+                   scaled(tri.points, -normalization_exponent(tri.points)))
 
     def walk(self, cuts) -> _Walk:
         """The polygons after cutting the half-edges `cuts` `(C,)` (and their twins): a tree walk."""
         frontier = self.frontier.copy()
         mark_cuts(frontier, self.twins, cuts)
+        cuts = np.unique(cuts[~self.frontier[cuts]])  # a middle edge can be frontier already (an earlier cut)
         links = self.links.copy()
         cut_links(links, self.twins, self.longest, cuts)
         parent = self.parent.copy()
@@ -275,7 +315,7 @@ class _Walker:
         roots = np.flatnonzero(self.valid & (parent == np.arange(parent.size)))
         off, verts, hes, poly, ok = tree_walk(links, self.tris, self.longest, self.twins, frontier, roots, self.valid)
         raise_on_error(0 if ok else ErrorCode.BROKEN_TREES, "boundary walk", MeshError)
-        return _Walk(frontier, off, verts, hes.astype(np.int64), poly)
+        return _Walk(frontier, parent, off, verts, hes.astype(np.int64), poly)
 
     def middle_edges(self, found: _Tips, frontier) -> np.ndarray:
         """The middle edge of every tip of `found`, cut in walk order: `(K,)` int64 half-edges leaving the tips.
@@ -284,8 +324,8 @@ class _Walker:
         highest-index triangle that holds `v`, rotate clockwise to the first
         frontier half-edge (cuts made at earlier tips count), then with
         `i = degree(v) - 1` internal edges `i // 2` more steps clockwise if
-        `i` is odd, `i // 2 - 1` if even, after a first one. The `r`-th tips of
-        all polygons are cut together (round `r`): tips of different
+        `i` is odd, `i // 2 - 1` if even, after a first one. The `r`-th tips
+        of all polygons are cut together (round `r`): tips of different
         polygons never share an edge. `frontier` is not modified.
         """
         frontier = frontier.copy()
@@ -309,32 +349,53 @@ class _Walker:
             cuts[rows] = x
         return cuts
 
-    def restart(self, polys, found: _Tips, cuts, earlier):
-        """Walk again after `cuts` (at the tips `found` of the CSR `polys`, after the `earlier` cuts).
+    def separation_pairs(self, polys, bad) -> list:
+        """`separate`'s pairs for the non-simple polygons `bad` (no tip left in them).
 
-        A polygon without tips keeps its place and start; one with tips gives
-        way to its pieces: its cuts' half-edges `t1, twin(t1)` are pushed in
-        walk order and popped last first, and each popped one that lies on a
-        piece not walked yet starts that piece.
-
-        **Returns:** `(walk, polys, pieces)`: the `_Walk` of all cuts, its
-        polygons emitted in that order and `(P,)` bool, the pieces of cut polygons.
+        A polygon with barrier edges (both sides in it) gets one pair per
+        such edge, its ends kept uncut; one without gets a pair per vertex it
+        touches twice (the triangles of its first two half-edges out of it).
         """
-        walk = self.walk(np.concatenate([earlier, cuts]))
+        off, verts, hes, poly = polys
+        pairs = []
+        for p in bad.tolist():
+            h, v = hes[off[p]: off[p + 1]], verts[off[p]: off[p + 1]]
+            tw = self.twins[h]
+            inner = tw < self.twins.shape[0]
+            bar = h[inner & (poly[np.where(inner, tw, 0) // 3] == p) & (h < tw)]
+            if bar.size:
+                pairs += [(int(g // 3), int(self.twins[g] // 3),
+                           {int(self.tris.reshape(-1)[g]), int(self.tris.reshape(-1)[next_half_edge(g)])})
+                          for g in bar]
+                continue
+            u, first, count = np.unique(v, return_index=True, return_counts=True)
+            for w, i in zip(u[count > 1].tolist(), first[count > 1].tolist()):
+                j = i + 1 + int(np.flatnonzero(v[i + 1:] == w)[0])
+                pairs.append((int(h[i] // 3), int(h[j] // 3), {w}))
+        return pairs
+
+    def restart(self, polys, owner, candidates, cuts):
+        """Walk again after `cuts` (all cuts so far), the polygons `owner` of the CSR `polys` cut.
+
+        An uncut polygon keeps its place and start; a cut one gives way to
+        its pieces, in the order its `candidates` meet them (`owner` `(M,)`
+        and `candidates` `(M,)` half-edges, grouped by owner, in the order
+        they are tried), each piece starting at the first candidate on it.
+
+        **Returns:** `(walk, polys, came, pieces)`: the `_Walk`, its polygons
+        emitted in that order, `(P,)` int64 the polygon of `polys` each
+        comes from and `(P,)` bool whether it is a piece of a cut one.
+        """
+        walk = self.walk(cuts)
         off, hes = polys[0], polys[2]
-        P0 = off.size - 1
-        pushed = np.column_stack([cuts, self.twins[cuts]]).reshape(-1)
-        owner = np.repeat(found.owner, 2)
-        depth = np.column_stack([2 * found.rank, 2 * found.rank + 1]).reshape(-1)
-        order = np.lexsort((-depth, owner))  # polygon by polygon, last pushed first
-        pushed, owner = pushed[order], owner[order]
-        _, first = np.unique(walk.poly[pushed // 3], return_index=True)
+        _, first = np.unique(walk.poly[candidates // 3], return_index=True)
         first.sort()
-        owner = owner[first]
-        kept = np.setdiff1d(np.arange(P0), owner)
-        key_owner = np.concatenate([kept, owner])
-        key_sub = np.concatenate([np.zeros(kept.size, np.int64), first])
-        starts = np.concatenate([hes[off[kept]], pushed[first]])
-        order = np.lexsort((key_sub, key_owner))
+        cut = np.zeros(off.size - 1, bool)
+        cut[owner] = True
+        kept = np.flatnonzero(~cut)
+        came = np.concatenate([kept, owner[first]])
+        sub = np.concatenate([np.zeros(kept.size, np.int64), first])
+        order = np.lexsort((sub, came))
+        starts = np.concatenate([hes[off[kept]], candidates[first]])[order]
         pieces = np.concatenate([np.zeros(kept.size, bool), np.ones(first.size, bool)])[order]
-        return walk, walk.emit(starts[order]), pieces
+        return walk, walk.emit(starts), came[order], pieces

@@ -56,12 +56,16 @@ class Repair(str, enum.Enum):
 
     - `MAX_AREA` (`"max-area"`): the paper's maximum-area criterion, the default;
     - `MIDDLE` (`"middle"`): the middle internal edge at each tip (Polylla's C++);
-    - `NONE` (`"none"`): find the tips, cut nothing (polygons may be non-simple).
+    - `NONE` (`"none"`): find the tips, cut nothing (polygons may be non-simple);
+    - `POLYLLA` (`"polylla"`): the C++ reference's whole algorithm, polygon for
+      polygon and in its order, its missed tips fixed (`lepp.polygons._polylla`;
+      only `lepp.mesh` runs it, `repair_barriers` does not).
     """
 
     MAX_AREA = "max-area"
     MIDDLE = "middle"
     NONE = "none"
+    POLYLLA = "polylla"
 
     @classmethod
     def parse(cls, value) -> "Repair":
@@ -75,7 +79,7 @@ class Repair(str, enum.Enum):
 #: The names the command line and the functions accept.
 REPAIR_NAMES = tuple(r.value for r in Repair)
 
-Criterion = Repair | Literal["max-area", "middle", "none"]
+Criterion = Repair | Literal["max-area", "middle", "none", "polylla"]
 
 
 def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
@@ -384,6 +388,8 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     `frontier`, `longest_edges`) if already known.
     """
     criterion = Repair.parse(criterion)
+    if criterion == "polylla":
+        raise ValueError("repair 'polylla' is a whole-mesh mode (its own labels and walk order): use lepp.mesh")
     parent = np.array(parent, dtype=np.int64)  # a copy: the cuts write to it
     tips, barrier = found if found is not None else find_tips(points, triangles, twins,
                                                                frontier & np.repeat(valid, 3))
