@@ -232,6 +232,9 @@ def _link_proc(fd: int, dst: str) -> None:
 
 def _link(fd: int, dst: str) -> bool:
     """Give the unnamed file `fd` the new name `dst`; False if the kernel allows no way to."""
+    folder = os.path.dirname(dst)
+    if not os.path.isdir(folder):  # not a failure of linking (ENOENT would read as one)
+        raise FileNotFoundError(errno.ENOENT, "No such file or directory", folder)
     for way in _linkers + [w for w in (_link_empty_path, _link_proc) if w not in _linkers]:
         try:
             way(fd, dst)

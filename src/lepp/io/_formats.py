@@ -18,6 +18,8 @@ mesh order (`read_polygons` restores it). Host only; meshio is imported lazily
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 
 import numpy as np
@@ -86,8 +88,8 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
       size) or `"triangle"` (the triangulation's triangles, each with its
       polygon's data; for formats without polygon cells; needs a `PolygonMesh`).
 
-    Points are written with z = 0. Raises `ValueError` for unknown formats or
-    cell kinds. Host only.
+    Points are written with z = 0; meshio's messages are dropped. Raises
+    `ValueError` for unknown formats or cell kinds. Host only.
     """
     path = os.fspath(path)
     if cells not in ("polygon", "triangle"):
@@ -126,11 +128,16 @@ def write_mesh(path, mesh, *, quality=None, domain=None, cell_data=None, cells: 
         blocks = [meshio.CellBlock("polygon", c) for c in cells]
         cd = {name: [v[sel] for sel in parts] for name, v in data.items()}
     out = meshio.Mesh(pts3, blocks, cell_data=cd)
+
+    def write(p):  # meshio's notes (a format keeping one cell data array, PLY's 32-bit indices) are dropped
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            out.write(p, file_format=fmt)
+
     try:
         if file_format is None:  # the staged file's path has no extension: the format is given
-            _atomic_write(path, lambda p: out.write(p, file_format=fmt))
+            _atomic_write(path, write)
         else:
-            out.write(path, file_format=fmt)
+            write(path)
     except (meshio.ReadError, meshio.WriteError, KeyError) as e:  # ReadError: unknown format name
         raise ValueError(f"meshio cannot write {path}: {e}") from None
 
