@@ -1,6 +1,6 @@
-"""`repair="polylla"`: the C++ reference (Polylla-DCEL) polygon for polygon, with its one defect fixed and reported.
+"""`repair="polylla"`: the C++ reference (Polylla-DCEL) polygon for polygon, the polygons it leaves non-simple fixed.
 
-The reference's conventions (docs/algorithm.md, "The Polylla-compatible mode"):
+The reference's conventions (docs/algorithm.md, section 6):
 
 - half-edge `3t + j` runs from `triangles[t, j]` to `triangles[t, (j + 1) % 3]`;
 - the longest edge of a triangle is decided on plain float64 squared
@@ -14,31 +14,34 @@ The reference's conventions (docs/algorithm.md, "The Polylla-compatible mode"):
 - a polygon's walk starts at the first frontier half-edge met rotating
   clockwise (`rot^-1(h) = next(twin(h))`) around the seed's origin, from
   the seed itself, and after each frontier half-edge takes the first
-  frontier half-edge clockwise around its end (`lepp.kernels.polygon_walk`'s
-  successor);
+  frontier half-edge clockwise around its end (the boundary walk of
+  `lepp.kernels.polygon_walk` and `tree_walk`: only the start differs);
 - a barrier-edge tip shows in a walk as a half-edge followed by its own
   twin. The reference looks for that from the walk's second half-edge on,
   so a tip at the end of the first half-edge is missed. A polygon where it
   finds tips is repaired: **all** its tips are cut in one pass, in walk
-  order, each at its middle edge (`_middle_edges`), and the pieces are
-  walked from the cut half-edges popped off a stack (`t1, twin(t1)` pushed
-  per cut, so the last cut's twin comes first), skipping those that lie on
-  a piece already walked, each piece starting at the half-edge it was
-  found from;
+  order, each at its middle edge (`_Walker.middle_edges`), and the pieces
+  are walked from the cut half-edges popped off a stack (`t1, twin(t1)`
+  pushed per cut, so the last cut's twin comes first), skipping those that
+  lie on a piece already walked, each piece starting at the half-edge it
+  was found from;
 - the polygons are emitted region by region in seed order (a repaired one
   as its pieces, in the order they were walked): `PolygonMesh` keeps that
   order, so an OFF file lists them as the reference does.
 
-Where the reference leaves a polygon non-simple (its missed tip), lepp
-cuts that tip the same way, at its middle edge, and puts the pieces, in
-stack order, where the reference's polygon was; `PolyllaFixes` reports
-them, with the counts the reference itself prints.
+Where the reference leaves a polygon non-simple, lepp cuts it into simple
+pieces and puts them where that polygon was: at a missed tip the same way
+(middle edge, pieces off a stack); where no tip is left (a barrier edge
+without tips, or a pinch) as its other modes do (`separate`, pieces in walk
+order). `PolyllaFixes` reports them, with the counts the reference itself
+prints.
 
 Regions are independent (every tip's fan lies in one region), so every
 step is vectorised over all polygons at once; the only loops are over the
 tips of one polygon (rounds: the `r`-th tip of every polygon together,
 because a cut at one tip can be the frontier edge the next one starts
-from) and over rotation steps around a vertex.
+from), over rotation steps around a vertex and over the rare polygons that
+`separate` cuts.
 """
 
 from __future__ import annotations
@@ -107,7 +110,8 @@ def polylla_fields(tri: Triangulation, num_triangles: int, timed) -> dict:
     **Arguments:** `tri` a `Triangulation` (padded or not: padding triangles
     are in no polygon); `num_triangles` the unpadded `T` (the per-triangle
     and per-half-edge fields are trimmed to it); `timed(phase)` a context
-    manager that times a phase (`lepp.mesh` passes its own).
+    manager that times a phase (`lepp.mesh` passes its own; the phases are
+    `labels_regions`, `repair`, the reference's walks and cuts, and `fixes`).
 
     **Returns:** a dict with `offsets` `(P + 1,)` int64, `vertices` `(N,)`
     int32, `half_edges` `(N,)` int32 (the triangulation half-edge of every
@@ -131,7 +135,7 @@ def polylla_fields(tri: Triangulation, num_triangles: int, timed) -> dict:
         repaired = int(np.unique(found.owner).size)
         reference = {"n_polygons": int(polys[0].size - 1), "n_barrier_edge_tips": int(found.tips.size),
                      "n_polygons_to_repair": repaired, "n_polygons_added_after_repair": int(added.sum())}
-    with timed("boundary"):  # lepp's fixes of the polygons the reference leaves non-simple
+    with timed("fixes"):  # lepp's fixes of the polygons the reference leaves non-simple, walked again
         ref_id = np.arange(polys[0].size - 1)
         fixed = np.zeros(ref_id.size, bool)
         missed = _tips_in_walks(*polys[:3], st.twins, skip_first=False)
