@@ -4,9 +4,10 @@
   `load_mesh`, all through the one reader table of `read_input`) gives
   polygon meshes as `Polygons` (points and CSR polygons, plus the cell data
   found), which `plot_mesh` and `polygon_quality` accept.
-- Writing: `write_mesh` writes a polygon mesh as polygon cells (VTU, VTK and
-  anything else meshio writes; `.off` goes to `lepp.io._text.write_off`) with
-  per-polygon cell data: `polygon` (the polygon's index in the mesh),
+- Writing: `write_mesh` writes a polygon mesh as polygon cells (VTU, VTK,
+  PLY, OBJ through meshio; `.off` by lepp's own OFF writer), or as the
+  triangles of its triangulation (also gmsh `.msh`, STL...: the formats of
+  `lepp.io.mesh_format`), with per-polygon cell data: `polygon` (the polygon's index in the mesh),
   `region` (terminal-edge region), `tips_repaired`, `area`, the quality
   metrics of `polygon_quality` and, for a mesh of a `Domain`, `attribute`.
 
