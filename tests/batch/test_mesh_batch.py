@@ -11,7 +11,7 @@ import triangulations as tg
 from lepp.batch import TriangulationBatch, mesh_unions
 
 ARRAYS = [f.name for f in dataclasses.fields(lepp.PolygonMesh)
-          if f.name not in ("triangulation", "timings", "repair", "num_regions")]
+          if f.name not in ("triangulation", "timings", "repair", "num_regions", "polylla_fixes")]
 
 
 def assert_same(a: lepp.PolygonMesh, b: lepp.PolygonMesh, what: str = "") -> None:
@@ -23,6 +23,10 @@ def assert_same(a: lepp.PolygonMesh, b: lepp.PolygonMesh, what: str = "") -> Non
         else:
             assert x == y, f"{what} {name}"
     assert (a.repair, a.num_regions) == (b.repair, b.num_regions), what
+    assert (a.polylla_fixes is None) == (b.polylla_fixes is None), what
+    if a.polylla_fixes is not None:
+        assert a.polylla_fixes.count == b.polylla_fixes.count, what
+        np.testing.assert_array_equal(a.polylla_fixes.polygons, b.polylla_fixes.polygons, err_msg=what)
     assert a.triangulation is b.triangulation or a.triangulation.num_triangles == b.triangulation.num_triangles
 
 
@@ -44,7 +48,7 @@ def mixed_items():
     ]
 
 
-@pytest.mark.parametrize("repair", ["max-area", "middle", "none"])
+@pytest.mark.parametrize("repair", ["max-area", "middle", "none", "polylla"])
 @pytest.mark.parametrize("budget", [1 << 18, 600])  # all in one union; unions of a few items and items alone
 def test_every_item_equals_its_own_mesh(repair, budget):
     items = mixed_items()

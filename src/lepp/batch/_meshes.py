@@ -20,7 +20,7 @@ from typing import Callable, Iterator, NamedTuple, Sequence
 import jax
 import numpy as np
 
-from ..polygons import PolygonMesh, mesh
+from ..polygons import PolygonMesh, Repair, mesh
 from ..triangulation import Triangulation, bucket_size, fine_bucket_size
 from ._batch import TriangulationBatch, TriangulationUnion
 
@@ -158,9 +158,13 @@ def mesh_batch(items, repair: str = "max-area", *, triangulator: str = "triangle
 
     **Returns:** one `PolygonMesh` per item, in order, equal (every array,
     bit for bit) to `lepp.mesh(item, repair)`; `timings` are those of the
-    union the item was meshed in. Host driver; not jittable.
+    union the item was meshed in. With `repair="polylla"` every item is
+    meshed alone (its `polylla_fixes` count the reference's work on that
+    input). Host driver; not jittable.
     """
     tris = _triangulations(items, triangulator)
+    if Repair.parse(repair) == Repair.POLYLLA:
+        max_union_triangles = 0  # its statistics (`polylla_fixes`) are of the whole input: one item at a time
     out: list[PolygonMesh | None] = [None] * len(tris)
     for u in mesh_unions(tris, repair, max_union_triangles=max_union_triangles, callback=callback):
         for k, i in enumerate(u.items.tolist()):
