@@ -190,6 +190,25 @@ def test_signals_are_held_during_commits(tmp_path):
         signal.signal(signal.SIGTERM, old)
 
 
+def test_commits_from_another_thread(tmp_path):
+    import threading
+
+    failures = []
+
+    def work():
+        try:
+            write(tmp_path / "t.off", b"from a thread")  # signals cannot be held there: committed all the same
+        except BaseException as e:
+            failures.append(e)
+
+    handlers = [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)]
+    t = threading.Thread(target=work)
+    t.start()
+    t.join()
+    assert failures == [] and (tmp_path / "t.off").read_bytes() == b"from a thread"
+    assert [signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)] == handlers
+
+
 # -- killed writers ----------------------------------------------------------------------------
 
 SIZE = 1 << 24  # 16 MB a version, written in 1 MB chunks

@@ -58,7 +58,6 @@ import os
 import re
 import signal
 import stat
-import threading
 from typing import Callable, Iterable
 
 try:
@@ -324,9 +323,6 @@ def discard_file(staged: Staged) -> None:
 @contextlib.contextmanager
 def _signals_held():
     """Hold SIGINT, SIGTERM and SIGHUP back while the block runs (main thread only), then deliver them."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
     got: list[int] = []
     saved = {}
     for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
@@ -335,8 +331,11 @@ def _signals_held():
         old = signal.getsignal(sig)
         if old is None or old == signal.SIG_IGN:  # installed outside Python, or ignored: leave it
             continue
+        try:
+            signal.signal(sig, lambda s, frame: got.append(s))
+        except ValueError:  # not the main thread: Python runs handlers there only
+            break
         saved[sig] = old
-        signal.signal(sig, lambda s, frame: got.append(s))
     try:
         yield
     finally:
