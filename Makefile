@@ -25,8 +25,9 @@ test-all: $(STAMP)
 	$(BIN)/python -m pytest -q -m "" --x64=on
 	$(BIN)/python -m pytest -q -m "" --x64=off
 
+# the speed targets in one table (benchmarks/bench_targets.py; 1e6 and 1e7 points, a few minutes)
 bench: $(STAMP)
-	$(BIN)/python benchmarks/bench_kernels.py
+	$(BIN)/python benchmarks/bench_targets.py
 
 clean:
 	rm -rf $(VENV) demo-out .pytest_cache .hypothesis
