@@ -120,8 +120,9 @@ def test_commit_files_in_order_and_a_failure(tmp_path):
     a, b, c = tmp_path / "a.off", tmp_path / "b" / "b.json", tmp_path / "c.png"
     staged = [lepp.io.stage_file(p, p.name.encode()) for p in (a, b, c)]
     os.rmdir(tmp_path / "b")  # b's folder disappears before the commit
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FileNotFoundError) as info:
         lepp.io.commit_files(staged)
+    assert info.value.filename == str(b)  # the output, not a staging name
     assert a.read_bytes() == b"a.off"  # committed before the failure
     assert listing(tmp_path) == ["a.off"]  # b failed, c was discarded
     assert all(s.fd == -1 and s.name is None for s in staged)
@@ -135,6 +136,21 @@ def test_os_errors_while_writing_name_the_output(tmp_path, monkeypatch):
     with pytest.raises(OSError) as info:
         lepp.io.stage_file(tmp_path / "big.off", full)
     assert info.value.filename == str(tmp_path / "big.off") and info.value.strerror == "No space left on device"
+
+    def full_at(p):  # a writer (meshio) naming the path it was given
+        raise OSError(28, "No space left on device", p)
+
+    with pytest.raises(OSError) as info:
+        lepp.io.stage_file(tmp_path / "big.vtu", full_at)
+    assert info.value.filename == str(tmp_path / "big.vtu")
+    os.chmod(tmp_path, 0o500)
+    try:
+        if os.geteuid() != 0:  # root writes anywhere
+            with pytest.raises(PermissionError) as info:
+                lepp.io.stage_file(tmp_path / "big.off", b"x")
+            assert info.value.filename == str(tmp_path / "big.off")
+    finally:
+        os.chmod(tmp_path, 0o700)
     assert listing(tmp_path) == []
 
 

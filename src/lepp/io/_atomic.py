@@ -201,21 +201,30 @@ def stage_file(path, data) -> Staged:
                              "devices or pipes)")
         mode = stat.S_IMODE(st.st_mode)
     _sweep(target)
-    fd = _open_unnamed(os.path.dirname(target))
-    name = None
-    if fd is None:
-        fd, name = _open_named(target)
-    staged = Staged(path, target, fd, name)
     try:
-        _write(fd, data, f"/proc/self/fd/{fd}" if name is None else name)
+        fd = _open_unnamed(os.path.dirname(target))
+        name = None
+        if fd is None:
+            fd, name = _open_named(target)
+    except OSError as e:
+        raise _naming(e, path) from None
+    staged = Staged(path, target, fd, name)
+    write_path = f"/proc/self/fd/{fd}" if name is None else name
+    try:
+        _write(fd, data, write_path)
         if mode is not None:  # after writing: a read-only mode would stop a writer that reopens the file
             os.fchmod(fd, mode)
     except BaseException as e:
         discard_file(staged)
-        if isinstance(e, OSError) and e.filename is None and e.strerror:
-            raise OSError(e.errno, e.strerror, path) from None
+        if isinstance(e, OSError) and e.filename in (None, write_path):
+            raise _naming(e, path) from None
         raise
     return staged
+
+
+def _naming(e: OSError, path: str) -> OSError:
+    """`e` as the same kind of `OSError` naming `path` (the output, not a staging name or folder)."""
+    return OSError(e.errno, e.strerror, path) if e.strerror else e
 
 
 def _link_empty_path(fd: int, dst: str) -> None:
@@ -303,8 +312,10 @@ def commit_file(staged: Staged) -> None:
         staged.name = None
         os.close(staged.fd)
         staged.fd = -1
-    except BaseException:
+    except BaseException as e:
         discard_file(staged)
+        if isinstance(e, OSError):
+            raise _naming(e, staged.path) from None
         raise
 
 
