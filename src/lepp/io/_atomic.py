@@ -265,10 +265,10 @@ def _copy_to_name(staged: Staged) -> str:
         size = os.fstat(staged.fd).st_size
         done = 0
         while done < size:
-            try:
+            try:  # in the kernel (a reflink where the file system has them)
                 n = os.copy_file_range(staged.fd, fd, size - done, done, done)
-            except (OSError, AttributeError):
-                n = os.sendfile(fd, staged.fd, done, size - done)
+            except (OSError, AttributeError):  # not on this file system or Python: through memory
+                n = os.pwrite(fd, os.pread(staged.fd, min(size - done, 1 << 24), done), done)
             if n == 0:
                 raise OSError(errno.EIO, "short copy", staged.path)
             done += n
