@@ -85,7 +85,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     tw = ref.twins(tris)
     barrier, corner_code = _repair.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
                                              jnp.asarray(region))
-    code, many = _repair.vertex_runs(jnp.asarray(p.points), jnp.asarray(p.triangles), corner_code)
+    code, many = _repair.vertex_runs(p.num_points, jnp.asarray(p.triangles), corner_code)
     barrier, code, many = np.asarray(barrier), np.asarray(code), np.asarray(many)
     runs = code >> 1  # code = 2 * runs + (on the boundary), per vertex
     expect = [h for h in range(3 * T) if frontier[h] and tw[h] is not None and region[h // 3] == region[tw[h] // 3]]

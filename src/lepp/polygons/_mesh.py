@@ -208,12 +208,12 @@ class _Stage:
     num_regions: int
     frontier: np.ndarray  # (3T,) bool, region borders
     barriers: np.ndarray  # (B,) int64, barrier half-edges (`repair_candidates`)
-    device: dict  # the same as JAX arrays: pts, tris, twins, longest, frontier, code
+    device: dict  # the same as JAX arrays: tris, twins, longest, frontier, code
 
 
 def _label_and_group(tri: Triangulation) -> _Stage:
     """Longest edges (exactly), edge labels, regions and the repair's candidate half-edges."""
-    pts, tris, twins, cut, valid = tri.device_arrays()
+    tris, twins, cut, valid = tri.device_arrays(points=False)  # the geometry is decided from the host's float64
     k = normalization_exponent(tri.points)
     longest_np, longest = decide_longest(tri.points, tri.triangles, tris, k)
     labels, reg = labels_and_regions(longest, cut, valid)
@@ -225,7 +225,7 @@ def _label_and_group(tri: Triangulation) -> _Stage:
         longest=longest_np, labels=np.asarray(labels), region=np.asarray(reg.region),
         parent=np.asarray(reg.parent), num_regions=int(reg.num_regions), frontier=np.asarray(frontier),
         barriers=np.flatnonzero(np.asarray(barrier)),
-        device=dict(pts=pts, tris=tris, twins=twins, longest=longest, frontier=frontier, code=code),
+        device=dict(tris=tris, twins=twins, longest=longest, frontier=frontier, code=code),
     )
 
 
@@ -238,7 +238,7 @@ def _repair(st: _Stage, repair: Repair):
     d = st.device
     # issued once the regions are on the host: run concurrently with the region kernels, they slowed them
     links_j = tree_links(d["tris"], d["twins"], d["longest"], d["frontier"])
-    runs_j = vertex_runs(d["pts"], d["tris"], d["code"])
+    runs_j = vertex_runs(st.tri.num_points, d["tris"], d["code"])
     points = scaled(st.tri.points, -st.k)  # the repair's areas, clear of overflow (exact scaling)
     found = tips_at(st.barriers, st.tris, st.twins, st.frontier)
     links = np.array(links_j)  # cut_links writes to it

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 from typing import Literal
 
 import jax
@@ -134,18 +135,18 @@ def repair_candidates(triangles, twins, frontier, region):
     return frontier & ~boundary & same, run_code(twins, region)
 
 
-@jax.jit
-def vertex_runs(points, triangles, code):
+@functools.partial(jax.jit, static_argnums=0)
+def vertex_runs(num_points: int, triangles, code):
     """Per vertex `2 * (run starts) + (on the boundary)`, and the corners of the vertices with many runs.
 
-    **Arguments:** `points` `(V, 2)` (only `V` is used), `triangles`,
+    **Arguments:** `num_points` `V` (static), `triangles` `(T, 3)` int32,
     `code` `(3T,)` int32 from `repair_candidates`. **Returns:** `(packed,
     many)`: `(V,)` int32 (`lepp.kernels.per_vertex_sums`) and `(3T,)`
     bool, the out-half-edges of the vertices where `many_runs` holds. One
     scatter-add (a scatter for a start corner per vertex cost as much again;
     `pinch_candidates` picks corners from `many`). Jittable.
     """
-    packed = per_vertex_sums(points, triangles, code)
+    packed = per_vertex_sums(jnp.zeros((num_points, 0), jnp.int8), triangles, code)  # only its length is used
     return packed, many_runs(packed)[triangles.reshape(-1)]
 
 

@@ -695,18 +695,20 @@ class Triangulation:
         con = np.asarray(self.constrained) | np.isin(key, skey)
         return dataclasses.replace(self, constrained=con)
 
-    def device_arrays(self):
+    def device_arrays(self, points: bool = True):
         """`(points, triangles, twins, region_twins, valid)` as JAX arrays, for the kernels.
 
         When nothing is constrained, `region_twins` is the twins array itself
         and crosses to the device once instead of twice (docs/performance.md).
+        With `points=False` the points stay on the host (in JAX's default
+        float32 they could overflow) and the tuple starts at `triangles`.
         """
         import jax.numpy as jnp
 
         tw, cut = np.asarray(self.twins), self.region_twins()
         twins = jnp.asarray(tw)
-        return (jnp.asarray(self.points), jnp.asarray(self.triangles), twins,
-                twins if cut is tw else jnp.asarray(cut), jnp.asarray(self.valid))
+        rest = (jnp.asarray(self.triangles), twins, twins if cut is tw else jnp.asarray(cut), jnp.asarray(self.valid))
+        return ((jnp.asarray(self.points),) if points else ()) + rest
 
     def region_twins(self) -> np.ndarray:
         """Twins with constrained half-edges cut (set to the boundary sentinel).
