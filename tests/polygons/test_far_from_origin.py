@@ -156,3 +156,17 @@ def test_voronoi_cells_far_from_origin(offset, size):
     edge = np.hypot(*(v0.points[v0.vertices[nxt]] - v0.points[v0.vertices]).T)
     perimeter = np.bincount(np.repeat(np.arange(v0.num_cells), v0.sizes), weights=edge, minlength=v0.num_cells)
     assert (np.abs(a - a0) <= 2 * ulp * perimeter + 1e-9 * a0).all()
+
+
+@pytest.mark.parametrize("scale", [1e300, 1e-300])
+def test_extreme_scales_mesh_without_a_warning(scale):
+    """No float32 copy of the points overflows (or underflows) on the way: no warning, the same polygons."""
+    import warnings
+
+    pts = np.random.default_rng(8).random((300, 2))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        far = lepp.mesh(pts * scale)
+    near = lepp.mesh(pts)
+    np.testing.assert_array_equal(far.vertices, near.vertices)
+    np.testing.assert_array_equal(far.offsets, near.offsets)
