@@ -2,8 +2,9 @@
 
 `topology` reads the CSR polygons once (rings, boundary edges, Dirichlet
 vertices); `assemble` computes the element quantities of every polygon at
-once (`_elements`, NumPy float64) and sums the entries into a SciPy CSR
-matrix: `sum_E n_E^2` entries, no Python loop over polygons.
+once (`_elements`, NumPy float64) and forms the SciPy CSR matrix as one
+sparse product of two `(5P + N, V)` factor matrices: no Python loop over
+polygons, no `sum_E n_E^2` entries to sort.
 """
 
 from __future__ import annotations
@@ -13,9 +14,9 @@ import dataclasses
 import jax
 import numpy as np
 
-from ..polygons import polygon_rings, ranks
+from ..polygons import polygon_rings
 from ._boundary import boundary_edges, dirichlet_edges, values_at, vertex_array
-from ._elements import ElementGeometry, cell_means, element_geometry, numpy_segsum, pair_entries, vertex_load
+from ._elements import ElementGeometry, cell_means, element_geometry, numpy_segsum, stiffness_factors, vertex_load
 
 __all__ = ["Topology", "topology", "VemSystem", "assemble", "mesh_points"]
 
@@ -80,7 +81,12 @@ def topology(mesh, dirichlet_on=None) -> Topology:
     if verts.size == 0 or np.any(np.diff(off) < 3):
         raise ValueError("mesh: every polygon needs at least 3 vertices")
     pos, nxt, prv, first, owner = polygon_rings(off)
-    boundary = boundary_edges(verts, nxt, V)
+    tri, half_edges = getattr(mesh, "triangulation", None), getattr(mesh, "half_edges", None)
+    if tri is not None and half_edges is not None:  # a PolygonMesh: its edges are half-edges, twins say which
+        twins = np.asarray(tri.twins)
+        boundary = twins[np.asarray(half_edges)] >= twins.shape[0]
+    else:
+        boundary = boundary_edges(verts, nxt, V)
     midpoints = 0.5 * (pts[verts] + pts[verts[nxt]])
     dir_edges = dirichlet_edges(dirichlet_on, boundary, midpoints)
     used = np.zeros(V, dtype=bool)
@@ -176,6 +182,32 @@ def check_problem(topo: Topology, neumann, dirichlet_on) -> None:
         raise ValueError("dirichlet_on: no Dirichlet vertex (pure Neumann problems are not supported)")
 
 
+def stiffness_matrix(topo: Topology, offsets: np.ndarray, g: ElementGeometry, kappa_cells: np.ndarray):
+    """The assembled stiffness matrix `(V, V)` CSR float64: `U^T Z + diag` from `stiffness_factors`.
+
+    `U` and `Z` are CSR `(5P + N, V)`: rows `5e..5e+4` hold the factors of
+    polygon `e` at its vertices, and one row per position carries the
+    `kappa_E delta_ab` term; the product is SciPy's sparse matrix product.
+    """
+    import scipy.sparse as sp
+
+    u, z = stiffness_factors(np, g, kappa_cells, topo.owner)
+    o, V, N = topo.owner, topo.num_points, topo.owner.size
+    n = np.diff(offsets)
+    rows = 5 * (offsets.size - 1)
+    dest = (5 * offsets[o] + np.arange(N) - offsets[o])[:, None] + np.arange(5)[None, :] * n[o][:, None]
+    ud, zd = np.empty(5 * N + N), np.empty(5 * N + N)
+    ud[dest], zd[dest] = u, z
+    ud[5 * N:], zd[5 * N:] = 1.0, kappa_cells[o]
+    idx = np.empty(6 * N, dtype=np.int32 if V < 2**31 else np.int64)
+    idx[dest] = topo.verts[:, None]
+    idx[5 * N:] = topo.verts
+    indptr = np.concatenate([[0], np.cumsum(np.repeat(n, 5)), 5 * N + np.arange(1, N + 1)])
+    U = sp.csr_matrix((ud, idx, indptr), shape=(rows + N, V))
+    Z = sp.csr_matrix((zd, idx, indptr), shape=(rows + N, V))
+    return (U.T.tocsr() @ Z).tocsr()
+
+
 def assemble(mesh, source=0.0, dirichlet=None, neumann=None, kappa=1.0, *, dirichlet_on=None) -> VemSystem:
     """The VEM stiffness matrix and load vector of `-div(kappa grad u) = f` on a polygon mesh.
 
@@ -208,14 +240,8 @@ def assemble(mesh, source=0.0, dirichlet=None, neumann=None, kappa=1.0, *, diric
     if np.any(kap <= 0):
         raise ValueError(f"kappa: {int((kap <= 0).sum())} polygons have kappa <= 0 (it must be positive)")
     f = cell_values(source, "source", mesh, topo, g)
-    sizes = np.diff(np.asarray(mesh.offsets, dtype=np.int64))
-    e = np.repeat(np.arange(topo.num_polygons), sizes * sizes)
-    k = ranks(sizes * sizes)
-    start = np.asarray(mesh.offsets, dtype=np.int64)[e]
-    a, b = start + k // sizes[e], start + k % sizes[e]
-    entries = pair_entries(np, g, kap, a, b, e)
     V = topo.num_points
-    K = sp.coo_matrix((entries, (topo.verts[a], topo.verts[b])), shape=(V, V)).tocsr()
+    K = stiffness_matrix(topo, np.asarray(mesh.offsets, dtype=np.int64), g, kap)
     load = vertex_load(np, numpy_segsum, g, f, topo.verts, topo.owner, V) + neumann_load(neumann, pts, topo)
     values = np.zeros(V)
     d = topo.dirichlet

@@ -22,7 +22,8 @@ the dofi-dofi stabilisation `kappa_E (I - Pi)^T (I - Pi)` is, entry by entry,
 
 (the stability part is `(I - Pi)^T (I - Pi)` expanded with `sum_a d_a = 0`),
 so no per-polygon dense matrix is formed: every entry comes from per-vertex
-and per-polygon sums. On a triangle `Pi` is the identity and `K` is the P1
+and per-polygon sums (and the element matrix is `kappa_E I` plus a rank-5
+product, `stiffness_factors`, which the host assembly uses). On a triangle `Pi` is the identity and `K` is the P1
 finite element matrix. The load is `|E| f_E / n` at every vertex.
 
 Arrays are indexed by CSR *positions* `0..N-1` (the polygon edges): `verts`
@@ -48,6 +49,7 @@ __all__ = [
     "pair_entries",
     "apply_stiffness",
     "stiffness_diagonal",
+    "stiffness_factors",
     "vertex_load",
     "cell_means",
     "projection",
@@ -138,6 +140,23 @@ def pair_entries(xp, g: ElementGeometry, kappa_cells, a, b, e):
                  - (wb[:, 0] * da[:, 0] + wb[:, 1] * da[:, 1]) - (wa[:, 0] * db[:, 0] + wa[:, 1] * db[:, 1])
                  + wa[:, 0] * cx + wa[:, 1] * cy)
     return kappa_cells[e] * (consistency + stability)
+
+
+def stiffness_factors(xp, g: ElementGeometry, kappa_cells, owner):
+    """`(u, z)`, both `(N, 5)`: `K_ab = u_a . z_b + kappa_E delta_ab` for positions `a`, `b` of polygon `E`.
+
+    `u_a = (w_a, d_a, 1)` and `z_b = kappa_E (|E| w_b + C w_b - d_b, -w_b, -1/n)`: the element matrix is
+    `kappa_E I` plus a rank-5 product, so the global matrix is `U^T Z` for two sparse `(5P, V)` matrices
+    of `5N` entries each (one sparse product instead of `sum n_E^2` entries to sort).
+    """
+    w, d = g.w, g.d
+    k = kappa_cells[owner]
+    cx, cy = _cw(g, owner, w)
+    area = g.area[owner]
+    u = xp.stack([w[:, 0], w[:, 1], d[:, 0], d[:, 1], xp.ones_like(k)], axis=1)
+    z = k[:, None] * xp.stack([area * w[:, 0] + cx - d[:, 0], area * w[:, 1] + cy - d[:, 1], -w[:, 0], -w[:, 1],
+                               -1 / g.count[owner]], axis=1)
+    return u, z
 
 
 def stiffness_diagonal(xp, segsum, g: ElementGeometry, kappa_cells, verts, owner, num_points):
