@@ -431,7 +431,12 @@ def _check_single_cover(p, tris, a, b, he) -> None:
     for _ in range(int(np.ceil(np.log2(max(a.size, 2)))) + 1):
         leader = np.minimum(leader, leader[ptr])
         ptr = ptr[ptr]
-    firsts = np.unique(leader)
+    # per loop the centroid of its fattest boundary triangle: a sliver's centroid can round onto its edge
+    c = p[tris[he // 3]]
+    d1, d2 = c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]
+    fat = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / ((d1 * d1).sum(1) + (d2 * d2).sum(1) + 1e-300)
+    order = np.lexsort((-fat, leader))
+    firsts = order[np.concatenate([[True], leader[order][1:] != leader[order][:-1]])]
     q = p[tris[he[firsts] // 3]].mean(axis=1)  # (L, 2) points inside the domain
     ay, by = p[a, 1][None, :], p[b, 1][None, :]
     ax, bx = p[a, 0][None, :], p[b, 0][None, :]
