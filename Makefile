@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.installed
 
-.PHONY: demo test test-all bench clean
+.PHONY: demo test test-all bench soak clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,6 +28,12 @@ test-all: $(STAMP)
 # the speed targets in one table (benchmarks/bench_targets.py; 1e6 and 1e7 points, a few minutes)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_targets.py
+
+# 10^6 generated triangulations against the paper's properties (not in CI; property_tests/scale.py)
+SOAK_COUNT ?= 1000000
+SOAK_SEED  ?= 0
+soak: $(STAMP)
+	$(BIN)/python property_tests/scale.py --count $(SOAK_COUNT) --seed $(SOAK_SEED)
 
 clean:
 	rm -rf $(VENV) demo-out .pytest_cache .hypothesis

@@ -111,20 +111,8 @@ def scaled_point_sets(draw) -> np.ndarray:
     return distinct_not_collinear(draw(unit_point_sets()) * 2.0 ** draw(st.integers(-60, 60)))
 
 
-def int_hex_lattice(n: int, m: int | None = None):
-    """`hex_lattice`'s triangles on integer points `(2i + j, 2j)`: edges of squared length 4, 5, 5 (exact ties)."""
-    _, tris = tg.hex_lattice(n, m)
-    v = np.arange(n * (n if m is None else m))
-    i, j = v % n, v // n
-    return np.stack([2 * i + j, 2 * j], axis=1).astype(np.float64), tris
-
-
-def relabel(pts: np.ndarray, tris: np.ndarray, rng: np.random.Generator):
-    """The same triangulation with the vertices renumbered at random (ties then break elsewhere)."""
-    sigma = rng.permutation(len(pts))
-    out = np.empty_like(pts)
-    out[sigma] = pts
-    return out, sigma[tris]
+int_hex_lattice = sts.int_hex_lattice  # `(2i + j, 2j)` integer hex lattice: squared lengths 4, 5, 5
+relabel = sts.relabel  # vertices renumbered at random
 
 
 @st.composite
@@ -291,7 +279,7 @@ def test_triangle_order_and_rotation_change_nothing(tri, seed):
     # vertices rotated inside each triangle (same order): half-edge 3t + j is old half-edge 3t + (j + s_t) % 3
     shift = rng.integers(0, 3, size=T)
     cols = (np.arange(3)[None, :] + shift[:, None]) % 3
-    rolled = lepp.Triangulation.from_arrays(pts, np.take_along_axis(tris, cols, axis=1))
+    rolled = sts.rebuilt(tri, pts, np.take_along_axis(tris, cols, axis=1))  # segments kept
     got = analyze(rolled)
     np.testing.assert_array_equal(ref.canonical(got.region[:T]), region)
     np.testing.assert_array_equal(longest_edge_keys(rolled.triangles, got.longest[:T]), keys)
@@ -300,7 +288,7 @@ def test_triangle_order_and_rotation_change_nothing(tri, seed):
 
     # both at once: the regions drawn as polygons are the same cycles of vertices
     shuffled, perm = tg.permute(tris, rng)
-    both = lepp.Triangulation.from_arrays(pts, shuffled)
+    both = sts.rebuilt(tri, pts, shuffled)
     got = analyze(both)
     back = np.empty(T, np.int64)
     back[perm] = got.region[:T]
