@@ -173,3 +173,24 @@ def test_from_arrays_accepts_slivers_on_the_boundary():
     assert (top.areas() > 0).all()
     tri = lepp.Triangulation.from_arrays(pts, tris)  # check_overlap=True
     assert tri.num_triangles == len(tris)
+
+
+def test_exact_area_ties_do_not_depend_on_the_triangle_numbering():
+    """A mirror-symmetric polygon whose two middle candidates tie exactly for dA (Definition 3.2).
+
+    lepp sums subtree areas in floating point in an order that follows the
+    triangle ids, so an exact tie used to come out as a 1-ulp decrease or
+    not, and renumbering the triangles changed the chosen cut.
+    """
+    tri = sts.sample("mirrored", 51, 42).tri
+    top = th.Topology.of(tri.points, tri.triangles)
+    base = lepp.mesh(sts.padded(tri))
+    _, info = th.check_repair(top, base, "max-area")
+    assert info["tip_cuts"] >= 3
+    cycles = th.polygon_cycles(base)
+    pts, tris = np.asarray(tri.points), np.asarray(tri.triangles)
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        perm = rng.permutation(tri.num_triangles)
+        moved = lepp.Triangulation.from_arrays(pts, np.roll(tris[perm], int(rng.integers(3)), axis=1))
+        assert th.polygon_cycles(lepp.mesh(sts.padded(moved))) == cycles, f"numbering {seed}"

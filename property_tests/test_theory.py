@@ -25,7 +25,7 @@ barrier-edge tips), padded to power-of-two buckets:
 """
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings, target
+from hypothesis import HealthCheck, example, given, settings, target
 from hypothesis import strategies as st
 
 import lepp
@@ -54,6 +54,9 @@ def test_regions_follow_section_2(s):
 
 @settings(SETTINGS, max_examples=200)
 @given(sts.samples(), st.sampled_from(["max-area", "middle", "none"]))
+@example(sts.sample("cracks", 165, 195), "max-area")  # a tipless barrier left by the tip cuts
+@example(sts.sample("pslg", 284, 94), "max-area")  # a boundary pinch with three fans
+@example(sts.sample("flipped", 303, 113), "middle")  # a pinch
 def test_polygons_and_repair_follow_section_3(s, criterion):
     tri = s.tri
     top = topology(tri)
@@ -100,6 +103,7 @@ def test_tip_readings(s):
 
 @settings(SETTINGS, max_examples=60)
 @given(sts.samples(), sts.seeds, st.integers(-60, 60))
+@example(sts.sample("mirrored", 51, 42), 0, 0)  # exact dA ties (test_rare_paths.py)
 def test_exact_transformations_change_no_polygon(s, seed, k):
     """Renumbered triangles, rotated corners, a quarter turn and `2^k` scaling: the same polygons."""
     tri = s.tri

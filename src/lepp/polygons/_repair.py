@@ -13,7 +13,7 @@ clockwise from the barrier edge. Criteria:
 - `"max-area"` (the paper, Definitions 3.1-3.2): with `A` the polygon's area
   and `b` its number of tips, `A_opt = A / (b + 1)`; walk the candidates
   computing `dA = |min(A1, A2) - A_opt|` and take the last one before `dA`
-  stops decreasing.
+  stops decreasing (differences below `2^-40 A` are ties).
 - `"middle"` (the Polylla C++ code): the middle candidate, index `m // 2`
   of `m` candidates.
 
@@ -344,9 +344,11 @@ def choose_split(fans: TipFans, rows: np.ndarray, sub: np.ndarray, area: np.ndar
     a = area[:, None]
     opt = a / (tips_in_polygon[:, None] + 1.0)
     delta = np.abs(np.minimum(s, a - s) - opt)
-    # first i where delta stops decreasing: delta[i + 1] >= delta[i]
+    # first i where delta stops decreasing: delta[i + 1] >= delta[i]; differences below the rounding of
+    # the subtree sums (2^-40 A) are ties, so that an exact tie (a mirror-symmetric polygon) does not
+    # depend on the order of the sums, i.e. on the triangle numbering
     stops = np.zeros_like(ok)
-    stops[:, :-1] = (delta[:, 1:] >= delta[:, :-1]) & ok[:, 1:]
+    stops[:, :-1] = (delta[:, 1:] >= delta[:, :-1] - a * 2.0**-40) & ok[:, 1:]
     stops |= ~np.concatenate([ok[:, 1:], np.zeros((ok.shape[0], 1), bool)], axis=1)  # last candidate
     return np.argmax(stops, axis=1)
 
