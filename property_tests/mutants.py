@@ -91,11 +91,23 @@ def apply(dest: str, path: str, old: str, new: str) -> None:
 
 def run_tests(dest: str, tests: list[str], x64: str) -> tuple[list[str], str]:
     env = dict(os.environ, PYTHONPATH=os.path.join(dest, "src"), LEPP_HYPOTHESIS_PROFILE="mutants")
-    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--x64={x64}", "-rf", *tests]
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--x64={x64}", "-rf", "--tb=short", *tests]
     proc = subprocess.run(cmd, cwd=dest, env=env, capture_output=True, text=True)
     out = proc.stdout + proc.stderr
     failed = sorted(set(re.findall(r"^FAILED (\S+)", out, flags=re.M)))
     return failed, out
+
+
+def first_errors(out: str) -> dict:
+    """The first `E   ...` line of every failure section of pytest's output, by test name."""
+    found, name = {}, None
+    for line in out.splitlines():
+        m = re.match(r"^_{3,} (\S+) _{3,}$", line)
+        if m:
+            name = m.group(1)
+        elif name and line.startswith("E  ") and line[1:].strip() and len(found.get(name, "")) < 120:
+            found[name] = (found.get(name, "") + " " + line[1:].strip()).strip()[:300]
+    return found
 
 
 def main(argv=None) -> int:
@@ -114,6 +126,8 @@ def main(argv=None) -> int:
             failed, out = run_tests(dest, args.tests, args.x64)
         if failed:
             print(f"KILLED   {name}: " + ", ".join(f.split("::", 1)[-1] for f in failed), flush=True)
+            for test, line in first_errors(out).items():
+                print(f"    {test}: {line}", flush=True)
         else:
             survived += 1
             print(f"SURVIVED {name}", flush=True)

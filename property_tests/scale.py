@@ -86,6 +86,17 @@ class Stats:
         return "\n".join(rows)
 
 
+def summary(stats: "Stats") -> str:
+    """Totals over all samples: triangles, tips under both readings, the cuts the checks replayed."""
+    c = stats.counters
+    tips, extra = int(np.sum(stats.tips)), int(np.sum(stats.paper_only_tips))
+    return (f"{len(stats.family)} triangulations, {int(np.sum(stats.triangles))} triangles; {tips} barrier-edge tips "
+            f"(lepp's reading), {tips + extra} under Definition 2.3 read literally; max-area: {c['tip_cuts']} tip cuts "
+            f"replayed, {c['other_cuts']} separations ({c['tipless_barriers']} tipless barriers, {c['pinches']} pinches, "
+            f"{c['boundary_pinches']} on the boundary; {c['balanced_checked']} checked against the brute-force balanced "
+            f"cut); middle: {c['middle tip_cuts']} tip cuts, {c['middle other_cuts']} separations")
+
+
 def _item_of(offsets: np.ndarray, ids) -> np.ndarray:
     return np.searchsorted(offsets, np.asarray(ids, np.int64), side="right") - 1
 
@@ -184,7 +195,7 @@ def main(argv=None) -> int:
     bad, stats, seconds = run(args.count, args.seed, chunk=args.chunk, progress=progress)
     el = time.perf_counter() - t0
     print(stats.table())
-    print("checks met: " + ", ".join(f"{k} {v}" for k, v in sorted(stats.counters.items())))
+    print(summary(stats))
     print(f"{args.count} triangulations (seed {args.seed}) in {el:.1f} s: {args.count / el:.0f} per second "
           f"({', '.join(f'{k} {v:.1f} s' for k, v in seconds.items())}); {len(bad)} violations")
     for b in bad[:20]:

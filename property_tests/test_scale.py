@@ -23,6 +23,7 @@ def test_ten_thousand_triangulations_follow_the_paper():
     bad, stats, seconds = scale.run(COUNT, seed)
     print()
     print(stats.table())
+    print(scale.summary(stats))
     print(", ".join(f"{k} {v:.1f} s" for k, v in seconds.items()))
     assert not bad, f"{len(bad)} violations; first:\n" + "\n".join(bad[:10])
     assert len(stats.family) == COUNT

@@ -11,7 +11,7 @@ barrier-edge tips), padded to power-of-two buckets:
   `lepp.analyze`'s areas, triangle and distinct-vertex counts per region
   equal plain sums and counts;
 - polygons and repair (`theory.check_polygons`, `theory.check_repair`) for
-  `max-area`, `middle` and `none`: simple CCW polygons of triangulation
+  `max-area`, `middle` and `none` (and the polygons of `polylla`): simple CCW polygons of triangulation
   edges, `k` edges for `k - 2` triangles, no tip and no barrier edge left,
   every tip cut replayed from Section 3.3 (Definitions 3.1-3.2 with `A1`,
   `A2` by flood fill; the middle candidate), every other cut inside a
@@ -53,7 +53,7 @@ def test_regions_follow_section_2(s):
 
 
 @settings(SETTINGS, max_examples=200)
-@given(sts.samples(), st.sampled_from(["max-area", "middle", "none"]))
+@given(sts.samples(), st.sampled_from(["max-area", "middle", "none", "polylla"]))
 @example(sts.sample("cracks", 165, 195), "max-area")  # a tipless barrier left by the tip cuts
 @example(sts.sample("pslg", 284, 94), "max-area")  # a boundary pinch with three fans
 @example(sts.sample("flipped", 303, 113), "middle")  # a pinch
@@ -63,6 +63,9 @@ def test_polygons_and_repair_follow_section_3(s, criterion):
     m = lepp.mesh(sts.padded(tri), repair=criterion)
     target(float(m.num_tips), label="tips")
     bad = th.check_polygons(top, m, repaired=criterion != "none")
+    if criterion == "polylla":  # the C++ code's own cuts (docs/algorithm.md, section 6): simple polygons only
+        assert not bad, f"{s.family}/{s.kind} (polylla): " + "\n".join(bad[:5])
+        return
     rbad, info = th.check_repair(top, m, criterion)
     bad += rbad
     target(float(info["other_cuts"]), label="separations")
