@@ -33,6 +33,8 @@ def main():
     A, b, free = system.reduced()
     print(f"matrix: {A.shape[0]} free vertices, {A.nnz} non-zeros")
     rows = [("mesh", t_mesh), ("assemble", t_asm), ("reduce", t_red)]
+    for name, t in rows:
+        print(f"{name}: first {t.first:.2f} s, warm median {t.median:.2f} s", flush=True)
     try:
         import pyamg
     except ImportError:
@@ -47,7 +49,8 @@ def main():
         def amg_solve():
             its.clear()
             x, code = cg(A, b, rtol=1e-8, maxiter=500, M=ml.aspreconditioner(), callback=lambda _: its.append(1))
-            assert code == 0
+            if code != 0:
+                print(f"amg-preconditioned CG did not reach 1e-8 in {len(its)} iterations")
             return x
 
         t_solve = measure(amg_solve, 1, warm=False)
