@@ -471,8 +471,8 @@ def point_sets(draw, kinds=POINT_KINDS, max_points: int = 200) -> np.ndarray:
     n = draw(st.integers(4, max_points))
     if kind == "uniform":
         return tg.uniform_points(rng, n)
-    if kind == "clustered":
-        return clustered_with_runs(rng, n)
+    if kind == "clustered":  # no near-collinear runs: reference.py's float checks do not allow for slivers
+        return tg.clustered_points(rng, n, clusters=draw(st.integers(1, 6)), spread=draw(st.sampled_from([0.005, 0.03, 0.1])))
     if kind == "grid":
         return tg.jittered_grid_points(rng, n, jitter=draw(st.sampled_from([0.0, 1e-9, 1e-3, 0.2])))
     return tg.integer_points(rng, n, size=draw(st.integers(4, 16)))

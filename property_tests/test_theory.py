@@ -20,7 +20,8 @@ barrier-edge tips), padded to power-of-two buckets:
   and their relation (docs/algorithm.md, "Tip readings");
 - invariance of the whole mesh (polygons as vertex cycles) under renumbering
   the triangles, rotating the vertices inside each triangle, turning the
-  points by 90 degrees and scaling them by a power of two: exact
+  points by 90 degrees, scaling them by a power of two and (where no
+  coordinate rounds) moving them by an integer vector: exact
   transformations of the input.
 """
 
@@ -108,7 +109,8 @@ def test_tip_readings(s):
 @given(sts.samples(), sts.seeds, st.integers(-60, 60))
 @example(sts.sample("mirrored", 51, 42), 0, 0)  # exact dA ties (test_rare_paths.py)
 def test_exact_transformations_change_no_polygon(s, seed, k):
-    """Renumbered triangles, rotated corners, a quarter turn and `2^k` scaling: the same polygons."""
+    """Renumbered triangles, rotated corners, a quarter turn, `2^k` scaling and (where it is exact) an integer
+    translation: the same polygons."""
     tri = s.tri
     rng = np.random.default_rng(seed)
     base = th.polygon_cycles(lepp.mesh(sts.padded(tri)))
@@ -122,6 +124,10 @@ def test_exact_transformations_change_no_polygon(s, seed, k):
         "quarter turn": (np.stack([-pts[:, 1], pts[:, 0]], axis=1), tris),
         f"scaled by 2^{k}": (pts * 2.0**k, tris),
     }
+    shift = rng.integers(-10**6, 10**6, size=2).astype(np.float64)
+    if th.exact_rational_points(pts + shift) == [(x + int(shift[0]), y + int(shift[1]))
+                                                for x, y in th.exact_rational_points(pts)]:
+        variants[f"moved by {shift.tolist()} (exactly)"] = (pts + shift, tris)  # lattices, dyadic points
     for name, (p, t) in variants.items():
         moved = sts.rebuilt(tri, p, t)
         assert th.polygon_cycles(lepp.mesh(sts.padded(moved))) == base, f"{s.family}/{s.kind}: {name}"
@@ -138,3 +144,10 @@ def test_mirror_changes_no_region():
         T = tri.num_triangles
         assert th.same_partition(a.region[:T], b.region[:T])
         assert a.num_regions == b.num_regions
+
+
+def test_label_values_are_lepps():
+    """`theory.py` compares lepp's labels by value: the values of `lepp.kernels.EdgeLabel`."""
+    L = lepp.kernels.EdgeLabel
+    assert (th.FRONTIER, th.INTERNAL, th.TERMINAL, th.BOUNDARY_TERMINAL) == (L.FRONTIER, L.INTERNAL, L.TERMINAL,
+                                                                              L.BOUNDARY_TERMINAL)

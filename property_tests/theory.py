@@ -25,17 +25,17 @@ integers; lepp's outputs are only *read* (`PolygonMesh` and
   components across the final non-frontier edges and refine the regions.
 - `check_repair`: no tip and no barrier edge left; Section 3.3 replayed
   (`replay_tip_repair`): at every tip, in lepp's order, the cut is the
-  paper's choice (Definitions 3.1-3.2, `A1`/`A2` by flood fill) or the
-  middle candidate; every other cut lies in a polygon the tip cuts left
+  paper's choice (Definitions 3.1-3.2, `A1`/`A2` by flood fill, summed
+  exactly as integers: `ExactAreas`) or the middle candidate; every other cut lies in a polygon the tip cuts left
   non-simple (a barrier edge without tip, a pinch), and where that polygon
   has a single defect and a single such cut, it is the balanced cut of
   `separate` (brute force over the tree path).
 - `check_vertex_counts`: distinct vertices per region, counted plainly.
 - `lepp_tips` and `paper_tips`: the two readings of Definition 2.3.
 
-Every `check_*` returns a list of violations (empty: all good), each a
-sentence naming the triangle, vertex or polygon, so a failing test says what
-broke. Inputs are the real (unpadded) triangles; a padded mesh is read
+Every `check_*` returns a list of violations (empty: all good; `check_repair`
+also what it met), each a sentence naming the triangle, vertex or polygon,
+so a failing test says what broke. Inputs are the real (unpadded) triangles; a padded mesh is read
 through its first `T` entries.
 """
 
