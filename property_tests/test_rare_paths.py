@@ -79,9 +79,9 @@ def test_boundary_pinch_with_three_fans(case):
     (v, *_) = info["defect_vertices"]["boundary_pinch"]
     # the frontier after the replayed tip cuts: a boundary vertex with 4 frontier edges has 3 fans
     T = top.num_triangles
-    _, forest, tip_cuts, _ = th.replay_tip_repair(top, np.isin(m.labels[: 3 * T], (th.FRONTIER, th.BOUNDARY_TERMINAL)),
-                                                  set(top.edge_keys(np.flatnonzero(m.frontier[: 3 * T])).tolist()),
-                                                  "max-area")
+    region_fr = np.isin(m.labels[: 3 * T], (th.FRONTIER, th.BOUNDARY_TERMINAL))
+    cuts = set(top.edge_keys(np.flatnonzero(m.frontier[: 3 * T] & ~region_fr)).tolist())
+    _, forest, _, _ = th.replay_tip_repair(top, region_fr, cuts, "max-area")
     assert th.frontier_degree(top, forest.fr)[v] == 4, "precondition: three fans at the boundary pinch"
     assert (top.origin[top.twin < 0] == v).any(), "precondition: the pinch is on the boundary"
 
