@@ -208,6 +208,19 @@ def stiffness_matrix(topo: Topology, offsets: np.ndarray, g: ElementGeometry, ka
     return (U.T.tocsr() @ Z).tocsr()
 
 
+def problem_data(mesh, source, neumann, kappa, dirichlet_on):
+    """What every solver path needs, checked: `(topology, points (V, 2) float64, ElementGeometry,
+    kappa (P,) float64 > 0, source (P,) float64)`. Raises `ValueError` (one line naming the option)."""
+    topo = topology(mesh, dirichlet_on)
+    check_problem(topo, neumann, dirichlet_on)
+    pts = mesh_points(mesh)
+    g = geometry_of(mesh, topo)
+    kap = cell_values(kappa, "kappa", mesh, topo, g)
+    if np.any(kap <= 0):
+        raise ValueError(f"kappa: {int((kap <= 0).sum())} polygons have kappa <= 0 (it must be positive)")
+    return topo, pts, g, kap, cell_values(source, "source", mesh, topo, g)
+
+
 def assemble(mesh, source=0.0, dirichlet=None, neumann=None, kappa=1.0, *, dirichlet_on=None) -> VemSystem:
     """The VEM stiffness matrix and load vector of `-div(kappa grad u) = f` on a polygon mesh.
 
@@ -232,14 +245,7 @@ def assemble(mesh, source=0.0, dirichlet=None, neumann=None, kappa=1.0, *, diric
     """
     import scipy.sparse as sp
 
-    topo = topology(mesh, dirichlet_on)
-    check_problem(topo, neumann, dirichlet_on)
-    pts = mesh_points(mesh)
-    g = geometry_of(mesh, topo)
-    kap = cell_values(kappa, "kappa", mesh, topo, g)
-    if np.any(kap <= 0):
-        raise ValueError(f"kappa: {int((kap <= 0).sum())} polygons have kappa <= 0 (it must be positive)")
-    f = cell_values(source, "source", mesh, topo, g)
+    topo, pts, g, kap, f = problem_data(mesh, source, neumann, kappa, dirichlet_on)
     V = topo.num_points
     K = stiffness_matrix(topo, np.asarray(mesh.offsets, dtype=np.int64), g, kap)
     load = vertex_load(np, numpy_segsum, g, f, topo.verts, topo.owner, V) + neumann_load(neumann, pts, topo)

@@ -21,12 +21,9 @@ import numpy as np
 from ._assembly import (
     Topology,
     assemble,
-    cell_values,
-    check_problem,
     edge_values,
-    geometry_of,
     mesh_points,
-    topology,
+    problem_data,
 )
 from ._boundary import values_at, vertex_array
 from ._elements import (
@@ -231,14 +228,7 @@ _SCIPY = {"direct": _direct, "cg": _cg, "amg": _amg}
 
 
 def _poisson_jax(mesh, source, dirichlet, neumann, kappa, dirichlet_on, tol) -> VemSolution:
-    topo = topology(mesh, dirichlet_on)
-    check_problem(topo, neumann, dirichlet_on)
-    pts = mesh_points(mesh)
-    g = geometry_of(mesh, topo)
-    kap = cell_values(kappa, "kappa", mesh, topo, g)
-    if np.any(kap <= 0):
-        raise ValueError(f"kappa: {int((kap <= 0).sum())} polygons have kappa <= 0 (it must be positive)")
-    f = cell_values(source, "source", mesh, topo, g)
+    topo, pts, g, kap, f = problem_data(mesh, source, neumann, kappa, dirichlet_on)
     V = topo.num_points
     d = topo.dirichlet
     uD = np.zeros(V)
