@@ -23,11 +23,6 @@ from triangulations import delaunay, random_flips
 N = 200  # one size for every mesh: the kernels compile once
 
 
-@pytest.fixture(autouse=True)
-def _no_persistent_cache(monkeypatch):
-    monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
-
-
 @pytest.fixture(scope="module")
 def points():
     return np.random.default_rng(3).random((N, 2))

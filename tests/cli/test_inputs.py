@@ -24,11 +24,6 @@ from input_files import group_of, groups_of_polygons, two_groups, write_gmsh
 from lepp.cli import main
 
 
-@pytest.fixture(autouse=True)
-def _no_persistent_cache(monkeypatch):
-    monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
-
-
 def run(argv, capsys):
     try:
         rc = main([str(a) for a in argv])

@@ -33,11 +33,6 @@ N = 200  # one size for every mesh: the kernels compile once
 NEVER = "lepp never overwrites its input"
 
 
-@pytest.fixture(autouse=True)
-def _no_persistent_cache(monkeypatch):
-    monkeypatch.setenv("LEPP_NO_COMPILE_CACHE", "1")
-
-
 @pytest.fixture(scope="module")
 def points():
     return np.random.default_rng(0).random((N, 2))
