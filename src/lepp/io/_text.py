@@ -27,17 +27,15 @@ import functools
 import itertools
 import json
 import os
-import re
 from fractions import Fraction
 
 import numpy as np
 
-from ..triangulation import parse_numbers
+from ..triangulation import COMMENT, parse_numbers, read_bytes
 from ._atomic import _atomic_write
 
 __all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json"]
 
-COMMENT = re.compile(rb"#[^\n]*")
 _SPACE = np.zeros(256, bool)
 _SPACE[[9, 10, 11, 12, 13, 32]] = True
 
@@ -361,11 +359,7 @@ def write_off(path, mesh) -> None:
 
 def _read_bytes(path) -> bytes:
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except OSError as e:
-        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
+    raw = read_bytes(path)
     if b"#" in raw:
         raw = COMMENT.sub(b"", raw)
     return raw

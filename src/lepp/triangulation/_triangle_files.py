@@ -22,12 +22,16 @@ def read_numbers(path: str, integer: bool = False) -> np.ndarray:
     Parsed in C by `np.fromstring`. Returns float64, or int64 when `integer`
     is set and every token is an integer (otherwise float64 as well).
     """
+    return parse_numbers(read_bytes(path), path, integer)
+
+
+def read_bytes(path) -> bytes:
+    """The whole file, raw; `ValueError("cannot read PATH: reason")` where `open` or `read` fails."""
     try:
         with open(path, "rb") as f:
-            raw = f.read()
+            return f.read()
     except OSError as e:
         raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
-    return parse_numbers(raw, path, integer)
 
 
 def parse_numbers(raw: bytes, path: str, integer: bool = False) -> np.ndarray:
