@@ -60,8 +60,11 @@ class Beside:
     """
 
     def __init__(self, fn, place: str, work: int):
+        self._start(fn, threads_pay_off(work, place))
+
+    def _start(self, fn, threaded: bool) -> None:
         self._fn, self._out, self._thread = fn, None, None
-        if threads_pay_off(work, place):
+        if threaded:
             self._thread = threading.Thread(target=self._run, daemon=True)
             self._thread.start()
 
@@ -105,6 +108,4 @@ class _Started(Beside):
     """`Beside` with the thread always started (the caller decided)."""
 
     def __init__(self, fn):
-        self._fn, self._out = fn, None
-        self._thread = threading.Thread(target=self._run, daemon=True)
-        self._thread.start()
+        self._start(fn, True)

@@ -167,7 +167,12 @@ class Polygons(CSRPolygons):
 
 
 def _unit_scaled(points) -> tuple[np.ndarray, int]:
-    """`points` as float64 scaled by `2^-k` to `|coordinate| < 1` (exact), and `k`."""
+    """`points` as float64 scaled by `2^-k` to `|coordinate| < 1` (exact), and `k`.
+
+    The `k` of `lepp.triangulation.normalization_exponent`, without its range
+    check: reported geometry is computed for any polygons, also ones no
+    triangulation made.
+    """
     pts = np.asarray(points).astype(np.float64, copy=False)
     k = int(np.frexp(np.abs(pts).max(initial=0.0))[1])
     return scaled(pts, -k), k
