@@ -115,8 +115,6 @@ class PolygonMesh(CSRPolygons):
         }
 
 
-
-
 @jax.jit
 def _frontier(labels, valid):
     """Frontier half-edges of the valid triangles, `(3T,)` bool."""

@@ -287,7 +287,7 @@ class _Walker:
     @classmethod
     def of(cls, tri: Triangulation) -> "_Walker":
         """Reference longest edges (host), then lepp's jitted labels, regions and tree links."""
-        _, tris_j, twins_j, cut_j, valid_j = tri.device_arrays()
+        tris_j, twins_j, cut_j, valid_j = tri.device_arrays(points=False)  # the points stay on the host
         valid = np.asarray(tri.valid)
         longest = reference_longest(tri.points, tri.triangles)
         longest_j = jnp.asarray(longest)
