@@ -259,18 +259,32 @@ def kill_loop(tmp_path, mode, kills=20):
         assert child.wait(timeout=30) == -sig
         child.stdout.close()
         assert target.read_bytes() in complete, (mode, i)
-        yield i, listing(tmp_path)
+        yield i, sig, child.pid, listing(tmp_path)
 
 
 def test_killed_writer_leaves_old_or_new_and_nothing_else(tmp_path):
-    """SIGKILL and SIGTERM, 20 of each, at random moments of a loop of 16 MB writes."""
-    for i, names in kill_loop(tmp_path, "unnamed"):
-        assert names == ["out.bin"], i
+    """SIGKILL and SIGTERM, 20 of each, at random moments of a loop of 16 MB writes.
+
+    SIGTERM never leaves anything (the data is unnamed, the commit holds the
+    signal back). SIGKILL can land in the one instant between the two system
+    calls that replace an existing target (link to a hidden name, rename it):
+    then that writer's hidden name is left, and the next write sweeps it.
+    Staging by name would leave a file after about a third of these kills.
+    """
+    for i, sig, pid, names in kill_loop(tmp_path, "unnamed"):
+        if sig == signal.SIGTERM:
+            assert names == ["out.bin"], i
+        else:
+            assert names[-1] == "out.bin" and all(n.startswith(f".out.bin.{pid}.") for n in names[:-1]), (i, names)
+            assert len(names) <= 2, (i, names)
+            if len(names) == 2:
+                write(tmp_path / "out.bin", b"A" * SIZE)
+                assert listing(tmp_path) == ["out.bin"], i
 
 
 def test_killed_named_writer_is_swept_by_the_next(tmp_path):
     """Without O_TMPFILE a killed writer can leave its hidden name; the next write of the target removes it."""
-    for i, names in kill_loop(tmp_path, "named", kills=5):
+    for i, _, _, names in kill_loop(tmp_path, "named", kills=5):
         assert names[-1] == "out.bin" and len(names) <= 2, (i, names)  # at most the killed writer's own
         assert all(n.startswith(".out.bin.") and n.endswith(".tmp") for n in names[:-1])
     write(tmp_path / "out.bin", b"final")

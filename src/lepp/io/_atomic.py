@@ -1,10 +1,13 @@
-"""Atomic output files that leave nothing behind, whenever the writing process dies.
+"""Atomic output files that leave nothing behind when the writing process dies.
 
 `stage_file(path, data)` writes a new file that no directory lists yet;
 `commit_file` (one file) or `commit_files` (the outputs of one command, in
 order) puts it in place of `path` at once; `discard_file` drops it. A process
 killed at any instant (SIGKILL, SIGTERM, a crash) leaves `path` either as it
-was or complete with the new data, and no temporary file.
+was or complete with the new data, and no temporary file; the one exception is
+a SIGKILL in the instant between the two system calls that replace an existing
+target (point 2 below), which leaves one hidden name that the next write of
+that target removes.
 
 How (Linux, the usual case):
 

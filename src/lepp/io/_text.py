@@ -18,7 +18,8 @@ lines:
   from per-line token counts computed on the bytes.
 
 Writers replace their output atomically (`lepp.io._atomic`): a failed or
-killed write leaves the old file and no temporary file.
+killed write leaves the old file (see that module for the one instant a
+SIGKILL can leave a hidden name).
 """
 
 from __future__ import annotations
