@@ -153,17 +153,31 @@ def plot(rows, title, path):
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle(title)
+    save(fig, path, dpi=110)
+
+
+def save(fig, path, dpi):
+    """Lay out, write and close a matplotlib figure."""
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def arguments(doc: str, quick: str) -> argparse.Namespace:
+    """The command line of the VEM examples, `[OUT_DIR] [--quick]` (`quick`: its help), with OUT_DIR
+    (default `docs`) created; `doc`: the example's docstring (its first line describes the command)."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("out", nargs="?", default="docs")
-    ap.add_argument("--quick", action="store_true", help="two small sizes only")
+    ap.add_argument("--quick", action="store_true", help=quick)
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    return args
+
+
+def main():
+    args = arguments(__doc__, "two small sizes only")
     sq = square_study([500, 2000] if args.quick else [500, 2000, 8000, 32000])
     ls = lshape_study([0.02, 0.005] if args.quick else [0.02, 0.005, 0.00125, 0.0003])
     plot(sq, "unit square, smooth u", os.path.join(args.out, "vem_square.png"))

@@ -79,3 +79,19 @@ def test_smooth_solution_on_the_l_shape(lshape_meshes):
 def test_singular_solution_on_the_l_shape_converges_at_the_reduced_rate(lshape_meshes):
     l2, h1 = rates(lshape_meshes, singular, singular_grad, 0.0)
     assert 1.1 < l2 < 1.6 and 0.5 < h1 < 0.8, (l2, h1)  # theory: 4/3 and 2/3 on quasi-uniform meshes
+
+
+@pytest.mark.parametrize("family", ["max-area", "voronoi"])
+def test_cell_errors_are_the_polygons_parts_of_the_error(family):
+    """Against `u = x` with `u_h = 0`: `int_E |grad u|^2` is every polygon's area, the L2 parts sum to
+    `int x^2 = 1/3` over the unit square, and `error` is the root of their sums."""
+    import dataclasses
+
+    m = BUILDERS[family](SQUARE[0])
+    s = poisson(m, smooth_source, smooth, solver="direct")
+    zero = dataclasses.replace(s, u=np.zeros_like(s.u))
+    l2, h1 = zero.cell_errors(lambda x: x[:, 0], lambda x: np.column_stack([np.ones(len(x)), np.zeros(len(x))]))
+    assert h1 == pytest.approx(np.asarray(s.geometry.area), rel=1e-12)
+    assert l2.sum() == pytest.approx(1 / 3, rel=1e-12) and (l2 > 0).all()
+    l2, h1 = s.cell_errors(smooth, smooth_grad)
+    assert s.error(smooth, smooth_grad) == pytest.approx((np.sqrt(l2.sum()), np.sqrt(h1.sum())), rel=1e-12)

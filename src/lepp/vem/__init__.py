@@ -2,7 +2,8 @@
 
 - `poisson(mesh, source, dirichlet=None, neumann=None, kappa=1.0)`: assemble
   and solve (SciPy direct / multigrid / CG, or `solver="jax"`), a `VemSolution`
-  with `.u` (vertex values), `.error(exact_u, exact_grad)`, `.gradients()`.
+  with `.u` (vertex values), `.error(exact_u, exact_grad)` (per polygon:
+  `.cell_errors`), `.gradients()`.
 - `assemble(mesh, ...)`: the sparse stiffness matrix and load vector (`VemSystem`).
 - `topology(mesh, dirichlet_on)` and `solve(topo, points, source, kappa, ...)`:
   the jittable JAX path, differentiable with respect to the coordinates and the

@@ -99,8 +99,14 @@ class VemSolution:
         Integrates with a degree-4 rule on the mesh's triangles (a
         `PolygonMesh`), or on fans from every polygon's area centroid
         (other meshes: exact cover for polygons star-shaped from it, e.g.
-        convex cells).
+        convex cells). The square roots of the sums of `cell_errors`.
         """
+        l2, h1 = self.cell_errors(exact_u, exact_grad)
+        return VemError(float(np.sqrt(np.sum(l2))), float(np.sqrt(np.sum(h1))))
+
+    def cell_errors(self, exact_u, exact_grad) -> tuple[np.ndarray, np.ndarray]:
+        """`(l2, h1)`, both `(P,)` float64: the squared errors of the projection on every polygon,
+        `int_E (u - Pi u_h)^2` and `int_E |grad u - grad Pi u_h|^2` (the same quadrature as `error`)."""
         mean, grad, xbar = self.projection()
         tri_pts, tri_owner = _quadrature_triangles(self.mesh, self.topology)
         e = np.repeat(tri_owner, len(_QUAD_WEIGHTS))
@@ -111,7 +117,9 @@ class VemSolution:
         uh = mean[e] + np.einsum("md,md->m", grad[e], x - xbar[e])
         du = np.asarray(exact_u(x), dtype=np.float64) - uh
         dg = np.asarray(exact_grad(x), dtype=np.float64).reshape(-1, 2) - grad[e]
-        return VemError(float(np.sqrt(np.sum(wq * du * du))), float(np.sqrt(np.sum(wq * np.sum(dg * dg, axis=1)))))
+        P = self.topology.num_polygons
+        return (np.bincount(e, weights=wq * du * du, minlength=P),
+                np.bincount(e, weights=wq * np.sum(dg * dg, axis=1), minlength=P))
 
     def energy(self) -> float:
         """`a_h(u_h, u_h) / 2`, the discrete energy (host, float64, matrix-free)."""
