@@ -1,6 +1,8 @@
-"""The VEM examples (examples/vem_quality.py) run with `--quick` and say what they should.
+"""The VEM examples (examples/vem_quality.py, examples/vem_inverse.py) run with `--quick` and say what they should.
 
-Each runs in a subprocess and writes its figure to a temporary folder.
+Each runs in a subprocess (vem_inverse turns `jax_enable_x64` on for its own
+process, whatever this test run's `--x64`) and writes its figure to a
+temporary folder.
 """
 
 import pathlib
@@ -8,6 +10,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 EXAMPLES = pathlib.Path(__file__).parents[2] / "examples"
@@ -36,3 +39,13 @@ def test_quality_example_bins_every_polygon(tmp_path):
         assert all(float(r[5]) >= 1 for r in rows if r[5].strip())
     assert (tmp_path / "vem_quality.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
+
+def test_inverse_example_recovers_the_coefficient(tmp_path):
+    """The recovered `(a, b, c)` of `kappa = exp(a + b x + c y)` is the truth to within the noise's effect."""
+    out = run_example("vem_inverse.py", tmp_path)
+
+    def params(which):
+        return np.array([float(v) for v in re.search(which + r"\s+\(a, b, c\) = (.*)", out).group(1).split(",")])
+
+    assert np.abs(params("recovered") - params("true")).max() < 0.05, out
+    assert (tmp_path / "vem_inverse.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
