@@ -21,8 +21,8 @@ For every polygon `E`:
   carried in from the rest of the mesh);
 - the condition number of its element stiffness matrix on the complement
   of the constants: `lambda_max / lambda_2` of the dense `n x n` matrix
-  (the constants are its kernel), built from `pair_entries` (the formulas of
-  the assembly) for all polygons of the same vertex count at once, with
+  (the constants are its kernel), from `lepp.vem.element_matrices` (the
+  matrices the assembly sums) for all polygons of the same vertex count at once, with
   `np.linalg.eigvalsh`.
 
 Prints, per mesh, a markdown table binned by kernel ratio (count, median
@@ -44,8 +44,7 @@ from vem_lshape import (L_SHAPE, arguments, save, singular, singular_grad, smoot
                         square_points)
 
 import lepp
-from lepp.vem import poisson
-from lepp.vem._elements import pair_entries  # the element entries the assembly sums
+from lepp.vem import element_matrices, poisson
 
 #: kernel-ratio bins of the non-convex polygons, then the convex ones (kernel ratio 1)
 BINS = ((0.0, 0.5), (0.5, 0.8), (0.8, 1.0))
@@ -70,9 +69,7 @@ def local_conditioning(solution) -> tuple[np.ndarray, np.ndarray]:
     pts = np.asarray(solution.mesh.points, dtype=np.float64)
     cond, diameter = np.empty(t.num_polygons), np.empty(t.num_polygons)
     for n, ids, pos in by_vertex_count(solution.mesh):
-        a = np.repeat(pos, n, axis=1).reshape(-1)   # (Q n n,): row position of every entry
-        b = np.tile(pos, (1, n)).reshape(-1)        # column position
-        K = pair_entries(np, g, solution.kappa, a, b, np.repeat(ids, n * n)).reshape(-1, n, n)
+        K = element_matrices(g, solution.kappa, pos, ids)  # (Q, n, n), the matrices the assembly sums
         lam = np.linalg.eigvalsh(K)
         assert np.all(np.abs(lam[:, 0]) <= 1e-8 * lam[:, -1]), "the constants span the kernel"
         cond[ids] = lam[:, -1] / lam[:, 1]

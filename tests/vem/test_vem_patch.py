@@ -103,6 +103,24 @@ def test_assembled_matrix_is_the_sum_of_textbook_element_matrices(name):
     assert np.abs(K - ref).max() < 1e-10 * np.abs(ref).max()
 
 
+@pytest.mark.parametrize("name", ["uniform-max-area", "voronoi"])
+def test_solver_numbering_is_a_renumbering_with_the_free_vertices_first(name):
+    m = FAMILIES[name]
+    s = assemble(m, 1.0, dirichlet=lambda x: x[:, 0])
+    t = s.topology
+    assert np.array_equal(np.sort(s.order), np.arange(t.num_points))
+    free = ~np.asarray(t.fixed)
+    assert free[s.order[:s.num_free]].all() and not free[s.order[s.num_free:]].any()
+    K = s.matrix.toarray()
+    assert np.array_equal(s.local.toarray(), K[np.ix_(s.order, s.order)])
+    A, b, f = s.reduced()
+    known = np.where(np.asarray(t.fixed) & np.asarray(t.used), s.values, 0.0)
+    assert np.array_equal(A.toarray(), K[np.ix_(f, f)])
+    assert np.allclose(b, (s.load - K @ known)[f], rtol=1e-13, atol=1e-13 * np.abs(s.load).max())
+    u = s.full(np.arange(f.size, dtype=float))
+    assert np.array_equal(u[f], np.arange(f.size))
+
+
 def test_conforming_cells_merge_corners_and_keep_the_cells():
     pts = square_points(60, seed=5)
     cells = lepp.voronoi_cells(pts)

@@ -9,6 +9,8 @@
   the jittable JAX path, differentiable with respect to the coordinates and the
   data through an implicitly differentiated CG solve.
 - `conforming_cells(cells)`: merge the coincident corners of Voronoi cells.
+- `element_matrices(geometry, kappa, positions, polygons)`: the dense element
+  matrices of polygons with the same vertex count.
 
 The element matrices of all polygons are computed at once from segment sums
 over the CSR arrays (`lepp/vem/_elements.py`). The SciPy paths compute in
@@ -18,7 +20,7 @@ float64 on the host; the JAX path in JAX's float dtype (float32 unless
 
 from ._assembly import Topology, VemSystem, assemble, topology
 from ._boundary import boundary_edges, conforming_cells
-from ._elements import ElementGeometry
+from ._elements import ElementGeometry, element_matrices
 from ._solve import DIRECT_LIMIT, SOLVERS, VemError, VemSolution, poisson, solve
 
 __all__ = [
@@ -33,6 +35,7 @@ __all__ = [
     "conforming_cells",
     "boundary_edges",
     "ElementGeometry",
+    "element_matrices",
     "SOLVERS",
     "DIRECT_LIMIT",
 ]

@@ -2,23 +2,26 @@
 
 `topology` reads the CSR polygons once (rings, boundary edges, Dirichlet
 vertices); `assemble` computes the element quantities of every polygon at
-once (`_elements`, NumPy float64) and forms the SciPy CSR matrix as one
-sparse product of two `(5P + N, V)` factor matrices: no Python loop over
-polygons, no `sum_E n_E^2` entries to sort.
+once (`_elements`, NumPy float64), forms the element matrices one vertex
+count at a time and sums them into a SciPy CSR matrix with one sparse
+product (`stiffness_matrix`), in a numbering that keeps neighbours near
+(`solver_order`): no Python loop over polygons, no entries to sort.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import jax
 import numpy as np
 
 from ..polygons import polygon_rings
 from ._boundary import boundary_edges, dirichlet_edges, values_at, vertex_array
-from ._elements import ElementGeometry, cell_means, element_geometry, numpy_segsum, stiffness_factors, vertex_load
+from ._elements import (ElementGeometry, cell_means, contiguous_segsum, element_geometry, element_matrices, numpy_segsum,
+                        vertex_load)
 
-__all__ = ["Topology", "topology", "VemSystem", "assemble", "mesh_points"]
+__all__ = ["Topology", "topology", "VemSystem", "assemble", "mesh_points", "solver_order"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,45 +104,58 @@ def topology(mesh, dirichlet_on=None) -> Topology:
 class VemSystem:
     """The assembled VEM system of `-div(kappa grad u) = f` before the Dirichlet data is applied.
 
-    - `matrix`: `(V, V)` `scipy.sparse.csr_matrix` float64, the stiffness
-      matrix over all mesh points (zero rows for unused points).
-    - `load`: `(V,)` float64, source and Neumann terms.
+    - `local`: `(V, V)` `scipy.sparse.csr_matrix` float64, the stiffness
+      matrix in the solver numbering `order` (row `r` is vertex `order[r]`);
+      `matrix`: the same in the mesh's numbering (formed on first use).
+    - `order`: `(V,)` int64 vertex ids, new -> old (`solver_order`): the
+      `num_free` free vertices first, in a cache-friendly order.
+    - `load`: `(V,)` float64, source and Neumann terms (mesh numbering).
     - `values`: `(V,)` float64, the Dirichlet values at `topology.fixed`
       vertices (NaN at unused points), zero elsewhere.
     - `topology`: the `Topology`; `geometry`: the `ElementGeometry` (NumPy float64).
     - `kappa`: `(P,)` float64, the diffusion coefficient of every polygon.
     """
 
-    matrix: object
+    local: object
+    order: np.ndarray
+    num_free: int
     load: np.ndarray
     values: np.ndarray
     topology: Topology
     geometry: ElementGeometry
     kappa: np.ndarray
 
+    @functools.cached_property
+    def matrix(self):
+        """`(V, V)` CSR float64: the stiffness matrix over all mesh points in the mesh's numbering
+        (zero rows for unused points)."""
+        new = _inverse(self.order)
+        return self.local[new][:, new].tocsr()
+
     def reduced(self):
         """`(A, b, free)`: the system on the free vertices, `A u_f = b` with
         `A = K_ff` (CSR, symmetric positive definite) and `b = F_f - K_fD u_D`;
-        `free` `(n,)` int64 vertex ids."""
+        `free` `(n,)` int64 vertex ids in the solver numbering's order (`A`'s
+        row `r` is vertex `free[r]`)."""
+        nf, order = self.num_free, self.order
         fixed = np.asarray(self.topology.fixed)
-        free = np.flatnonzero(~fixed)
-        known = np.where(fixed & np.asarray(self.topology.used), self.values, 0.0)
-        K = self.matrix
-        b = (self.load - K @ known)[free]
-        return K[free][:, free].tocsr(), b, free
+        known = np.where(fixed & np.asarray(self.topology.used), self.values, 0.0)[order]
+        b = (self.load[order] - self.local @ known)[:nf]
+        return self.local[:nf, :nf].tocsr(), b, order[:nf]
 
     def full(self, u_free: np.ndarray) -> np.ndarray:
-        """Vertex values `(V,)` from the free values: the Dirichlet values elsewhere, NaN at unused points."""
+        """Vertex values `(V,)` from the free values (in `reduced()`'s order): the Dirichlet values
+        elsewhere, NaN at unused points."""
         u = self.values.copy()
-        u[~np.asarray(self.topology.fixed)] = u_free
+        u[self.order[:self.num_free]] = u_free
         return u
 
 
 def geometry_of(mesh, topo: Topology) -> ElementGeometry:
     """`element_geometry` of the mesh in NumPy float64."""
     t = topo
-    return element_geometry(np, numpy_segsum, mesh_points(mesh), t.verts, t.nxt, t.prv, t.first, t.owner,
-                            t.num_polygons)
+    segsum = contiguous_segsum(np.asarray(mesh.offsets, dtype=np.int64)[:-1])
+    return element_geometry(np, segsum, mesh_points(mesh), t.verts, t.nxt, t.prv, t.first, t.owner, t.num_polygons)
 
 
 def cell_values(data, name: str, mesh, topo: Topology, g: ElementGeometry) -> np.ndarray:
@@ -182,30 +198,70 @@ def check_problem(topo: Topology, neumann, dirichlet_on) -> None:
         raise ValueError("dirichlet_on: no Dirichlet vertex (pure Neumann problems are not supported)")
 
 
-def stiffness_matrix(topo: Topology, offsets: np.ndarray, g: ElementGeometry, kappa_cells: np.ndarray):
-    """The assembled stiffness matrix `(V, V)` CSR float64: `U^T Z + diag` from `stiffness_factors`.
+def solver_order(topo: Topology) -> tuple[np.ndarray, int]:
+    """`(order, nf)`: the numbering the host assembly and the solvers work in.
 
-    `U` and `Z` are CSR `(5P + N, V)`: rows `5e..5e+4` hold the factors of
-    polygon `e` at its vertices, and one row per position carries the
-    `kappa_E delta_ab` term; the product is SciPy's sparse matrix product.
+    `order` `(V,)` int64 lists the vertex ids new -> old: first the `nf` free
+    vertices, then the fixed ones, then the points no polygon uses, each in
+    order of first appearance in the CSR polygon list. Polygons come in a
+    spatially coherent order, so neighbouring vertices get near numbers and
+    the sparse matrix and its multigrid hierarchy stay in cache; in the
+    input's numbering (random points: random order) the same products are
+    cache-miss bound.
+    """
+    verts, V = topo.verts, topo.num_points
+    N = verts.size
+    first = np.full(V, N, dtype=np.int64)
+    np.minimum.at(first, verts, np.arange(N, dtype=np.int64))
+    seen = verts[first[verts] == np.arange(N)]  # used vertices by first appearance
+    fixed = np.asarray(topo.fixed)[seen]
+    order = np.concatenate([seen[~fixed], seen[fixed], np.flatnonzero(~np.asarray(topo.used))])
+    return order, int(np.count_nonzero(~fixed))
+
+
+def _inverse(order: np.ndarray) -> np.ndarray:
+    """The inverse permutation of `order` `(V,)` (old -> new where `order` is new -> old)."""
+    out = np.empty_like(order)
+    out[order] = np.arange(order.size, dtype=order.dtype)
+    return out
+
+
+def stiffness_matrix(topo: Topology, offsets: np.ndarray, g: ElementGeometry, kappa_cells: np.ndarray,
+                     local: np.ndarray):
+    """The assembled stiffness matrix `(V, V)` CSR float64 in the numbering `local` `(V,)` (old -> new).
+
+    The dense element matrices (`element_matrices`, polygons of one vertex
+    count at a time) are the rows of a CSR matrix `Q` `(N, V)`: row `a`
+    holds `K_E[a, :]` at the columns of `E`'s vertices. The assembled
+    matrix is `S Q`, with `S` `(V, N)` the vertex-position incidence
+    (`S[v, a] = 1` where position `a` is vertex `v`): SciPy's sparse product
+    sums the entries of the polygons that share a vertex pair (`sum n_E^2`
+    products, no sorting). Column indices come out unsorted within rows.
     """
     import scipy.sparse as sp
 
-    u, z = stiffness_factors(np, g, kappa_cells, topo.owner)
-    o, V, N = topo.owner, topo.num_points, topo.owner.size
-    n = np.diff(offsets)
-    rows = 5 * (offsets.size - 1)
-    dest = (5 * offsets[o] + np.arange(N) - offsets[o])[:, None] + np.arange(5)[None, :] * n[o][:, None]
-    ud, zd = np.empty(5 * N + N), np.empty(5 * N + N)
-    ud[dest], zd[dest] = u, z
-    ud[5 * N:], zd[5 * N:] = 1.0, kappa_cells[o]
-    idx = np.empty(6 * N, dtype=np.int32 if V < 2**31 else np.int64)
-    idx[dest] = topo.verts[:, None]
-    idx[5 * N:] = topo.verts
-    indptr = np.concatenate([[0], np.cumsum(np.repeat(n, 5)), 5 * N + np.arange(1, N + 1)])
-    U = sp.csr_matrix((ud, idx, indptr), shape=(rows + N, V))
-    Z = sp.csr_matrix((zd, idx, indptr), shape=(rows + N, V))
-    return (U.T.tocsr() @ Z).tocsr()
+    V, N = topo.num_points, topo.owner.size
+    itype = np.int32 if max(V, N) < 2**31 else np.int64
+    vloc = local[topo.verts].astype(itype)
+    sizes = np.diff(offsets)
+    by_size = np.argsort(sizes, kind="stable")
+    counts = np.bincount(sizes)
+    vals = np.empty(int(np.sum(sizes.astype(np.int64) ** 2)))
+    cols = np.empty(vals.size, dtype=itype)
+    qrow = np.empty(N, dtype=np.int64)  # the row of Q that holds each position
+    row_len = np.empty(N, dtype=np.int64)
+    e0 = r0 = v0 = 0
+    for k in np.flatnonzero(counts):
+        E = by_size[e0:e0 + counts[k]]
+        p = offsets[E][:, None] + np.arange(k)  # (Pk, k) positions
+        element_matrices(g, kappa_cells, p, E, out=vals[v0:v0 + p.size * k].reshape(-1, k, k))
+        cols[v0:v0 + p.size * k].reshape(-1, k, k)[:] = vloc[p][:, None, :]
+        qrow[p.ravel()] = np.arange(r0, r0 + p.size)
+        row_len[r0:r0 + p.size] = k
+        e0, r0, v0 = e0 + E.size, r0 + p.size, v0 + p.size * k
+    Q = sp.csr_matrix((vals, cols, np.concatenate([[0], np.cumsum(row_len)])), shape=(N, V))
+    S = sp.csr_matrix((np.ones(N), (vloc, qrow)), shape=(V, N))
+    return S @ Q
 
 
 def problem_data(mesh, source, neumann, kappa, dirichlet_on):
@@ -243,15 +299,14 @@ def assemble(mesh, source=0.0, dirichlet=None, neumann=None, kappa=1.0, *, diric
     naming the option) for bad data, non-positive `kappa` or a problem without
     Dirichlet vertices.
     """
-    import scipy.sparse as sp
-
     topo, pts, g, kap, f = problem_data(mesh, source, neumann, kappa, dirichlet_on)
     V = topo.num_points
-    K = stiffness_matrix(topo, np.asarray(mesh.offsets, dtype=np.int64), g, kap)
+    order, nf = solver_order(topo)
+    K = stiffness_matrix(topo, np.asarray(mesh.offsets, dtype=np.int64), g, kap, _inverse(order))
     load = vertex_load(np, numpy_segsum, g, f, topo.verts, topo.owner, V) + neumann_load(neumann, pts, topo)
     values = np.zeros(V)
     d = topo.dirichlet
     if dirichlet is not None:
         values[d] = values_at(dirichlet, "dirichlet", pts[d], lambda v: vertex_array(v, "dirichlet", V)[d])
     values[~topo.used] = np.nan
-    return VemSystem(K, load, values, topo, g, kap)
+    return VemSystem(K, order, nf, load, values, topo, g, kap)

@@ -21,9 +21,10 @@ the dofi-dofi stabilisation `kappa_E (I - Pi)^T (I - Pi)` is, entry by entry,
                     + delta_ab - 1/n - w_b . d_a - w_a . d_b + w_a^T C w_b)   (stability)
 
 (the stability part is `(I - Pi)^T (I - Pi)` expanded with `sum_a d_a = 0`),
-so no per-polygon dense matrix is formed: every entry comes from per-vertex
-and per-polygon sums (and the element matrix is `kappa_E I` plus a rank-5
-product, `stiffness_factors`, which the host assembly uses). On a triangle `Pi` is the identity and `K` is the P1
+so every entry comes from per-vertex and per-polygon sums: the matrix-free
+paths form no dense matrix, and the host assembly forms the dense element
+matrices of all polygons with `k` vertices in one batched product
+(`element_matrices`). On a triangle `Pi` is the identity and `K` is the P1
 finite element matrix. The load is `|E| f_E / n` at every vertex.
 
 Arrays are indexed by CSR *positions* `0..N-1` (the polygon edges): `verts`
@@ -49,11 +50,12 @@ __all__ = [
     "pair_entries",
     "apply_stiffness",
     "stiffness_diagonal",
-    "stiffness_factors",
+    "element_matrices",
     "vertex_load",
     "cell_means",
     "projection",
     "numpy_segsum",
+    "contiguous_segsum",
     "jax_segsum",
     "jax_geometry",
 ]
@@ -67,6 +69,18 @@ def numpy_segsum(values, ids, count):
     flat = values.reshape(values.shape[0], -1)
     out = np.stack([np.bincount(ids, weights=flat[:, k], minlength=count) for k in range(flat.shape[1])], axis=1)
     return out.reshape((count,) + values.shape[1:])
+
+
+def contiguous_segsum(starts):
+    """A NumPy `segsum` for ids that are sorted and leave no segment empty (the `owner` of CSR
+    positions): `np.add.reduceat` at `starts` `(P,)` (`offsets[:-1]`), which reads the values in
+    order instead of scattering them (the same float64 sums as `numpy_segsum`)."""
+    starts = np.asarray(starts)
+
+    def segsum(values, ids, count):
+        return np.add.reduceat(np.asarray(values), starts, axis=0)
+
+    return segsum
 
 
 def jax_segsum(values, ids, count):
@@ -142,21 +156,31 @@ def pair_entries(xp, g: ElementGeometry, kappa_cells, a, b, e):
     return kappa_cells[e] * (consistency + stability)
 
 
-def stiffness_factors(xp, g: ElementGeometry, kappa_cells, owner):
-    """`(u, z)`, both `(N, 5)`: `K_ab = u_a . z_b + kappa_E delta_ab` for positions `a`, `b` of polygon `E`.
+def element_matrices(g: ElementGeometry, kappa_cells, positions, polygons, out=None):
+    """Dense element stiffness matrices of polygons with the same vertex count (host, NumPy float64).
 
-    `u_a = (w_a, d_a, 1)` and `z_b = kappa_E (|E| w_b + C w_b - d_b, -w_b, -1/n)`: the element matrix is
-    `kappa_E I` plus a rank-5 product, so the global matrix is `U^T Z` for two sparse `(5P, V)` matrices
-    of `5N` entries each (one sparse product instead of `sum n_E^2` entries to sort).
+    `positions` `(M, k)` int: the CSR positions of each polygon's vertices in
+    ring order; `polygons` `(M,)` int: their ids. Returns `out` (or a new
+    array), `(M, k, k)` float64: `K[m, a, b]` is the module docstring's
+    `K_ab` of polygon `polygons[m]`, as one batched product of rank 5 plus
+    the diagonal: `K_ab = kappa_E (l_a . r_b + delta_ab)` with
+    `l_a = (|E| w_a + C w_a - d_a, -w_a, -1/n)` and `r_b = (w_b, d_b, 1)`.
     """
-    w, d = g.w, g.d
-    k = kappa_cells[owner]
-    cx, cy = _cw(g, owner, w)
-    area = g.area[owner]
-    u = xp.stack([w[:, 0], w[:, 1], d[:, 0], d[:, 1], xp.ones_like(k)], axis=1)
-    z = k[:, None] * xp.stack([area * w[:, 0] + cx - d[:, 0], area * w[:, 1] + cy - d[:, 1], -w[:, 0], -w[:, 1],
-                               -1 / g.count[owner]], axis=1)
-    return u, z
+    e = polygons
+    M, k = positions.shape
+    kap = np.asarray(kappa_cells)[e][:, None]
+    W, D = g.w[positions], g.d[positions]  # (M, k, 2)
+    cw = np.stack(_cw(g, np.repeat(e, k), W.reshape(-1, 2)), axis=1).reshape(W.shape)
+    left, right = np.empty((M, k, 5)), np.empty((M, 5, k))
+    left[..., :2] = kap[..., None] * (g.area[e][:, None, None] * W + cw - D)
+    left[..., 2:4] = -kap[..., None] * W
+    left[..., 4] = -kap / g.count[e][:, None]
+    right[:, :2] = W.transpose(0, 2, 1)
+    right[:, 2:4] = D.transpose(0, 2, 1)
+    right[:, 4] = 1.0
+    K = np.matmul(left, right, out=out)
+    K[:, np.arange(k), np.arange(k)] += kap
+    return K
 
 
 def stiffness_diagonal(xp, segsum, g: ElementGeometry, kappa_cells, verts, owner, num_points):
