@@ -1,15 +1,28 @@
-"""64-byte aligned host buffers.
+"""64-byte aligned host buffers, and passes in blocks.
 
 NumPy aligns large buffers to 16 bytes only; `jnp.asarray` copies a 64-byte
 aligned buffer to an XLA:CPU device array several times faster
 (docs/performance.md). The triangulation's arrays are allocated here.
+
+`blocks(n)` cuts a pass over `n` items into fixed-size slices, so that its
+temporaries stay small: in cache, and in memory the allocator reuses. A
+fresh large temporary has its pages faulted in on first touch, which on a
+virtual machine can cost more than the arithmetic (docs/performance.md).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["aligned_empty", "aligned_copy", "padded"]
+__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks"]
+
+#: Items per block of `blocks`: temporaries of a few MB.
+BLOCK = 1 << 16
+
+
+def blocks(n: int, size: int = BLOCK) -> list[slice]:
+    """`range(n)` as consecutive slices of `size` items (the last one shorter; none for `n = 0`)."""
+    return [slice(s, min(s + size, n)) for s in range(0, n, size)]
 
 
 def aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:

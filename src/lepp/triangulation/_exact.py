@@ -79,15 +79,18 @@ def scaled(x, k: int) -> np.ndarray:
     return x * 2.0**k if abs(k) < 1000 else np.ldexp(x, k)
 
 
-def normalized_points(points) -> np.ndarray:
+def normalized_points(points, copy: bool = True) -> np.ndarray:
     """The points scaled by `2^-normalization_exponent(points)`: largest `|coordinate|` in `[0.5, 1)`.
 
-    **Arguments:** `points` `(V, 2)` float32 or float64, finite.
+    **Arguments:** `points` `(V, 2)` float32 or float64, finite; `copy`:
+    False allows returning `points` itself when it already is C-contiguous
+    float64 needing no scaling (then treat the result as read-only).
 
-    **Returns:** a new `(V, 2)` float64 C-contiguous array (host). The scaling
-    is exact. Raises `ValueError` as `normalization_exponent`.
+    **Returns:** a `(V, 2)` float64 C-contiguous array (host), new unless
+    `copy=False` allowed otherwise. The scaling is exact. Raises
+    `ValueError` as `normalization_exponent`.
     """
-    return np.array(scaled(points, -normalization_exponent(points)), order="C", copy=True)
+    return np.array(scaled(points, -normalization_exponent(points)), order="C", copy=True if copy else None)
 
 
 def integer_corners(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

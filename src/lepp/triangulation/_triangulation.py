@@ -20,7 +20,7 @@ from typing import Literal
 import jax
 import numpy as np
 
-from .._accel import Beside, aligned_copy, aligned_empty, halves, padded, side_by_side
+from .._accel import Beside, aligned_copy, aligned_empty, blocks, halves, padded, side_by_side
 from ._exact import fix_orientations, normalization_exponent, normalized_points, scaled
 from ._half_edges import next_half_edge, prev_half_edge
 
@@ -48,6 +48,13 @@ def as_points(points) -> np.ndarray:
         )
     # one copy, cast on the way (float32 kept, other types become float64)
     return aligned_copy(pts, pts.dtype if pts.dtype in (np.float32, np.float64) else np.float64)
+
+
+def _geometry(pts: np.ndarray) -> np.ndarray:
+    """The float64 points topology is decided from: `pts` exactly scaled by a power of two
+    (`normalized_points`: no overflow or underflow in the predicates, `lepp.analysis.longest_edges_exact`);
+    `pts` itself when that scaling is the identity. Read-only."""
+    return normalized_points(pts, copy=False)
 
 
 def _check_not_collinear(pts: np.ndarray) -> None:
@@ -86,9 +93,18 @@ def _check_point_set(pts: np.ndarray) -> None:
     _check_not_collinear(pts)
 
 
-def _check_all_used(pts: np.ndarray, tris: np.ndarray, method: str) -> None:
-    """Raise `ValueError` if some point is not a vertex of the Delaunay triangulation."""
-    used = np.bincount(np.asarray(tris).reshape(-1), minlength=pts.shape[0]) > 0
+def _check_all_used(pts: np.ndarray, tris: np.ndarray, neighbors: np.ndarray, method: str) -> None:
+    """Raise `ValueError` if some point is not a vertex of the Delaunay triangulation.
+
+    A triangulated disk with `V` vertices, `h` of them (and `h` edges) on its
+    boundary, has `T = 2V - h - 2` triangles (Euler): when the counts of the
+    triangulator's output add up for all the points, every point is used,
+    and only otherwise are they counted one by one.
+    """
+    V = pts.shape[0]
+    if tris.shape[0] + np.count_nonzero(np.asarray(neighbors) < 0) + 2 == 2 * V:
+        return
+    used = np.bincount(np.asarray(tris).reshape(-1), minlength=V) > 0
     if used.all():
         return
     _check_unique(pts)  # names the duplicates, the usual cause
@@ -112,13 +128,13 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
         out = tr.triangulate({"vertices": p64}, "nQ")
         if out["vertices"].shape[0] != pts.shape[0]:
             raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
-        _check_all_used(pts, out["triangles"], method)
+        _check_all_used(pts, out["triangles"], out["neighbors"], method)
         return out["triangles"], out["neighbors"]
     if method == "scipy":
         from scipy.spatial import Delaunay
 
         d = Delaunay(p64)
-        _check_all_used(pts, d.simplices, method)
+        _check_all_used(pts, d.simplices, d.neighbors, method)
         return d.simplices, d.neighbors
     raise ValueError(f"unknown triangulation method {method!r}; use 'triangle' or 'scipy'")
 
@@ -153,16 +169,30 @@ def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
     return double_areas(*_corner_coordinates(pts, tris))
 
 
-def _ray_crossings(tris: np.ndarray, ys, num_points: int) -> np.ndarray:
-    """Corner wedges crossed by the ray `+x` from their own vertex, counted per vertex, `(V,)` int64.
+def _ray_hits(tris: np.ndarray, ys) -> np.ndarray:
+    """The vertices whose corner wedge the ray `+x` from the vertex crosses, one entry per crossing.
 
     `ys`: the corners' y, as `_corner_coordinates` gives them. Corner `j`'s
     wedge runs counter-clockwise from the next vertex `u` to the previous
-    vertex `w`; it crosses the ray iff `u_y <= y < w_y`. Around an interior
-    vertex of an embedded triangulation the count is its winding number, 1.
+    vertex `w`; it crosses the ray iff `u_y <= y < w_y`. Counted per vertex
+    (`np.bincount`), around an interior vertex of an embedded triangulation
+    this is its winding number, 1.
     """
-    hits = [tris[:, j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)]
-    return np.bincount(np.concatenate(hits), minlength=num_points)
+    return np.concatenate([tris[:, j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)])
+
+
+def _corner_scan(geo: np.ndarray, tris: np.ndarray, crossings: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """`(area2, crossings)`: doubled signed areas `(T,)` float64 (exact signs where float64 is unsure,
+    `fix_orientations`) and, if asked, the ray crossings per vertex `(V,)` (`_ray_hits`), in blocks."""
+    area2 = np.empty(tris.shape[0])
+    hits = []
+    for s in blocks(tris.shape[0]):
+        corners = _corner_coordinates(geo, tris[s])
+        if crossings:
+            hits.append(_ray_hits(tris[s], corners[3:]))
+        area2[s] = double_areas(*corners)
+    fix_orientations(geo, tris, area2)
+    return area2, (np.bincount(np.concatenate(hits), minlength=geo.shape[0]) if crossings else None)
 
 
 def _as_triangles(triangles, num_points: int) -> np.ndarray:
@@ -303,7 +333,8 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
 
     `neighbors` refers to the triangles *before* orientation was fixed; `flipped`
     marks the triangles whose vertices 1 and 2 were swapped. Raises `ValueError`
-    if the neighbours are inconsistent with the triangles.
+    if the neighbours are inconsistent with the triangles. Returns `(3T,)`
+    int32 with the sentinel `3T` on boundary half-edges.
     """
     T = tris.shape[0]
     nb = np.asarray(neighbors)
@@ -315,36 +346,38 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
     if flipped.any():
         nb[flipped, 1], nb[flipped, 2] = nb[flipped, 2].copy(), nb[flipped, 1].copy()
     nh = 3 * T
-    # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3
-    nbh = np.empty((T, 3), np.int32)
-    nbh[:, 0], nbh[:, 1], nbh[:, 2] = nb[:, 2], nb[:, 0], nb[:, 1]
-    nbh = nbh.reshape(nh)
-    inner = nbh >= 0
-    n = np.where(inner, nbh, 0)
-    b = np.empty((T, 3), np.int32)
-    b[:, 0], b[:, 1], b[:, 2] = tris[:, 1], tris[:, 2], tris[:, 0]
-    b = b.reshape(nh)
-    # the twin of h = (a -> b) starts at b in triangle n: find b among n's
-    # vertices (one row gather). Together with the involution check below this
-    # also proves that the twin ends at a (its own twin is h, which starts at
-    # a), so no further endpoint check is needed.
-    rows = tris.take(n, axis=0)
-    e1 = rows[:, 1] == b
-    e2 = rows[:, 2] == b
-    found = (rows[:, 0] == b) | e1 | e2
-    n *= 3
-    n += e1
-    n += 2 * e2
-    h = np.arange(nh, dtype=np.int32)
-    tw = np.where(inner & found, n, h)
-    if not (found | ~inner).all() or not (tw.take(tw) == h).all():
-        _explain_bad_neighbors(tris, nbh, inner, tw, h)
-    tw[~inner] = nh
-    return aligned_copy(tw)
+    corners = [np.ascontiguousarray(tris[:, c]) for c in range(3)]
+    tw = aligned_empty(nh, np.int32)
+    consistent = True
+    for s in blocks(T):
+        # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
+        # twin starts at the end b in the neighbour n: find b among n's vertices.
+        # With the involution check below this also proves that the twin ends
+        # at the start of h (its own twin is h), so no further check is needed.
+        nbh = nb[s][:, [2, 0, 1]]
+        inner = nbh >= 0
+        n = np.where(inner, nbh, 0).astype(np.intp)
+        b = tris[s][:, [1, 2, 0]]
+        e1 = corners[1].take(n) == b
+        e2 = corners[2].take(n) == b
+        consistent &= bool(((corners[0].take(n) == b) | e1 | e2 | ~inner).all())
+        twin = 3 * n + e1 + 2 * e2
+        tw[3 * s.start:3 * s.stop] = np.where(inner, twin, nh).reshape(-1)
+    for s in blocks(nh):
+        t = tw[s]
+        h = np.arange(s.start, s.stop)
+        inner = t < nh
+        consistent &= bool((tw.take(t[inner].astype(np.intp)) == h[inner]).all())
+    if not consistent:
+        _explain_bad_neighbors(tris, nb, tw)
+    return tw
 
 
-def _explain_bad_neighbors(tris, nbh, inner, tw, h) -> None:
+def _explain_bad_neighbors(tris, nb, tw) -> None:
     """Raise the `ValueError` for neighbours that failed the checks (slow path)."""
+    nh = tw.shape[0]
+    nbh = nb[:, [2, 0, 1]].reshape(-1)
+    inner = nbh >= 0
     a = tris.reshape(-1)
     b = np.roll(tris, -1, axis=1).reshape(-1)
     rows = tris[np.where(inner, nbh, 0)]
@@ -573,6 +606,11 @@ class Triangulation:
         neighbours and non-manifold vertices.
         """
         pts = as_points(points)
+        return cls._from_checked_points(pts, _geometry(pts), triangles, neighbors, check_overlap, reorder)
+
+    @classmethod
+    def _from_checked_points(cls, pts, geo, triangles, neighbors, check_overlap: bool, reorder: bool):
+        """`from_arrays` for points already checked (`as_points`, our own copy) and their `_geometry`."""
         V = pts.shape[0]
         tris = _as_triangles(triangles, V)
         T = tris.shape[0]
@@ -580,29 +618,20 @@ class Triangulation:
         def twins_of(t, flipped):
             return build_twins(t, V) if neighbors is None else twins_from_neighbors(t, neighbors, flipped)
 
-        geo = normalized_points(pts)  # the geometry is decided in float64, exactly scaled (lepp.analysis.longest_edges_exact)
-
-        def corner_scan(t):  # signed areas and, for the overlap check, ray crossings: one gather of the corners
-            corners = _corner_coordinates(geo, t)
-            crossings = _ray_crossings(t, corners[3:], V) if check_overlap else None
-            area2 = double_areas(*corners)
-            fix_orientations(geo, t, area2)
-            return area2, crossings
-
         # twins in a second thread beside the corner scan, for the triangles as
         # given: right unless some are clockwise (none in Triangle's output, a
         # sample tells Qhull's apart)
         ccw_guess = bool((_signed_double_areas(geo, tris[:1024]) > 0).all())
         guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), "twins", T if ccw_guess else 0)
         try:
-            area2, crossings = corner_scan(tris)
+            area2, crossings = _corner_scan(geo, tris, check_overlap)
             tris, flipped = _orient_ccw(tris, area2)
         finally:
             guess.wait()
         if flipped.any():
             twins = twins_of(tris, flipped)
             if check_overlap:  # the wedges of the flipped triangles turn the other way
-                crossings = _ray_crossings(tris, _corner_coordinates(geo, tris)[3:], V)
+                crossings = _corner_scan(geo, tris, True)[1]
         else:
             twins = guess.result()
         _check_manifold_vertices(tris, twins, V)
@@ -630,10 +659,10 @@ class Triangulation:
         The output vertices are the input points in input order.
         """
         pts = as_points(points)
-        geo = normalized_points(pts)  # exact power-of-two scaling: no overflow or underflow in the predicates
+        geo = _geometry(pts)
         _check_point_set(geo)
         tris, nb = _delaunay(geo, method)
-        return cls.from_arrays(pts, tris, nb, check_overlap=False, reorder=reorder)
+        return cls._from_checked_points(pts, geo, tris, nb, False, reorder)
 
     @classmethod
     def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
