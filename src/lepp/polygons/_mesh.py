@@ -240,13 +240,16 @@ def _repair(st: _Stage, repair: Repair):
     points = scaled(st.tri.points, -st.k)  # the repair's areas, clear of overflow (exact scaling)
     found = tips_at(st.barriers, st.tris, st.twins, st.frontier)
     links = np.array(links_j)  # cut_links writes to it
+    del links_j  # the device copy, before the repair's own arrays are made
     rr = repair_barriers(points, st.tris, st.twins, st.frontier, st.valid, st.parent, st.region, repair,
                          found=found, links=links, longest=st.longest)
     final = st.frontier.copy()
     mark_cuts(final, st.twins, rr.cut_half_edges)
     if repair != "none":
         pinches = pinch_candidates(*runs_j, st.barriers, st.tris)
+        del runs_j
         rr = separate_remaining(rr, st.barriers, pinches, points, st.tris, st.twins, final, st.region)
+    st.device.clear()  # the walk reads the host arrays only: free the device copies before it
     return rr, final, links
 
 
