@@ -736,12 +736,16 @@ class Triangulation:
         and crosses to the device once instead of twice (docs/performance.md).
         With `points=False` the points stay on the host (in JAX's default
         float32 they could overflow) and the tuple starts at `triangles`.
+        The index arrays go through `jax.device_put`, which on the CPU backend
+        shares the memory of the (64-byte aligned) host arrays instead of
+        copying them: the triangulation's arrays are never written to.
         """
         import jax.numpy as jnp
 
         tw, cut = np.asarray(self.twins), self.region_twins()
-        twins = jnp.asarray(tw)
-        rest = (jnp.asarray(self.triangles), twins, twins if cut is tw else jnp.asarray(cut), jnp.asarray(self.valid))
+        twins = jax.device_put(tw)
+        rest = (jax.device_put(np.asarray(self.triangles)), twins, twins if cut is tw else jax.device_put(cut),
+                jax.device_put(np.asarray(self.valid)))
         return ((jnp.asarray(self.points),) if points else ()) + rest
 
     def region_twins(self) -> np.ndarray:
