@@ -90,8 +90,7 @@ def topology(mesh, dirichlet_on=None) -> Topology:
         boundary = twins[np.asarray(half_edges)] >= twins.shape[0]
     else:
         boundary = boundary_edges(verts, nxt, V)
-    midpoints = 0.5 * (pts[verts] + pts[verts[nxt]])
-    dir_edges = dirichlet_edges(dirichlet_on, boundary, midpoints)
+    dir_edges = dirichlet_edges(dirichlet_on, boundary, lambda ids: 0.5 * (pts[verts[ids]] + pts[verts[nxt[ids]]]))
     used = np.zeros(V, dtype=bool)
     used[verts] = True
     fixed = ~used

@@ -41,15 +41,16 @@ def boundary_edges(verts: np.ndarray, nxt: np.ndarray, num_points: int) -> np.nd
     return out
 
 
-def dirichlet_edges(dirichlet_on, boundary: np.ndarray, midpoints: np.ndarray) -> np.ndarray:
+def dirichlet_edges(dirichlet_on, boundary: np.ndarray, midpoints) -> np.ndarray:
     """`(N,)` bool Dirichlet edges: `None` -> every boundary edge; a callable of `(M, 2)` boundary-edge
     midpoints -> `(M,)` bool; an `(N,)` bool mask over the polygon edges (CSR positions), used as given
-    (it may name interior edges, e.g. constrained segments)."""
+    (it may name interior edges, e.g. constrained segments). `midpoints(ids)`: the `(M, 2)` midpoints
+    of the edges `ids` `(M,)` (asked for the boundary edges only, and only for a callable)."""
     if dirichlet_on is None:
         return boundary.copy()
     if callable(dirichlet_on):
         ids = np.flatnonzero(boundary)
-        sel = np.asarray(dirichlet_on(midpoints[ids]))
+        sel = np.asarray(dirichlet_on(midpoints(ids)))
         if sel.shape != ids.shape:
             raise ValueError(f"dirichlet_on: the callable must map (M, 2) edge midpoints to (M,) bool; "
                              f"got shape {sel.shape} for M = {ids.size}")

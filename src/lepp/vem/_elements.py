@@ -121,17 +121,18 @@ def element_geometry(xp, segsum, points, verts, nxt, prv, first, owner, num_poly
     float64 sums). Polygons of zero area give infinite `w`.
     """
     P = num_polygons
-    origin = points[verts[first]]
-    r = points[verts] - origin  # relative to each polygon's first vertex
-    rn, rp = r[nxt], r[prv]
+    rows = functools.partial(xp.take, axis=0)  # NumPy: several times faster than fancy indexing of (N, 2) rows
+    origin = rows(points, verts[first])
+    r = rows(points, verts) - origin  # relative to each polygon's first vertex
+    rn, rp = rows(r, nxt), rows(r, prv)
     cross = r[:, 0] * rn[:, 1] - rn[:, 0] * r[:, 1]
     area = 0.5 * segsum(cross, owner, P)
     count = segsum(xp.ones_like(cross), owner, P)
     mean = segsum(r, owner, P) / count[:, None]
-    d = r - mean[owner]
+    d = r - rows(mean, owner)
     w = xp.stack([rn[:, 1] - rp[:, 1], rp[:, 0] - rn[:, 0]], axis=1) / (2 * area[owner])[:, None]
     c = segsum(xp.stack([d[:, 0] * d[:, 0], d[:, 0] * d[:, 1], d[:, 1] * d[:, 1]], axis=1), owner, P)
-    xbar = mean + origin[_first_positions(xp, owner, P)]
+    xbar = mean + rows(origin, _first_positions(xp, owner, P))
     return ElementGeometry(w, d, area, count, xbar, c[:, 0], c[:, 1], c[:, 2])
 
 
@@ -169,7 +170,7 @@ def element_matrices(g: ElementGeometry, kappa_cells, positions, polygons, out=N
     e = polygons
     M, k = positions.shape
     kap = np.asarray(kappa_cells)[e][:, None]
-    W, D = g.w[positions], g.d[positions]  # (M, k, 2)
+    W, D = np.take(g.w, positions, axis=0), np.take(g.d, positions, axis=0)  # (M, k, 2)
     cw = np.stack(_cw(g, np.repeat(e, k), W.reshape(-1, 2)), axis=1).reshape(W.shape)
     left, right = np.empty((M, k, 5)), np.empty((M, 5, k))
     left[..., :2] = kap[..., None] * (g.area[e][:, None, None] * W + cw - D)
