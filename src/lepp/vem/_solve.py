@@ -26,6 +26,7 @@ from ._assembly import (
     problem_data,
 )
 from ._boundary import values_at, vertex_array
+from ._multigrid import multigrid
 from ._elements import (
     ElementGeometry,
     apply_stiffness,
@@ -153,8 +154,9 @@ def poisson(mesh, source, dirichlet=None, neumann=None, kappa=1.0, *, dirichlet_
     `neumann=None` and `dirichlet_on=None` the Dirichlet data applies on the
     whole boundary.
 
-    - `solver`: `"direct"` (SciPy's SuperLU), `"amg"` (PyAMG's smoothed
-      aggregation as a CG preconditioner; the `vem` extra), `"cg"` (SciPy CG,
+    - `solver`: `"direct"` (SciPy's SuperLU), `"amg"` (CG preconditioned by
+      a V-cycle of PyAMG's root-node multigrid with a smoother for the VEM's
+      positive couplings, `lepp.vem._multigrid`; the `vem` extra), `"cg"` (SciPy CG,
       Jacobi-preconditioned), `"auto"` (direct up to `DIRECT_LIMIT` free
       vertices, then amg if PyAMG is installed, else cg), or `"jax"`
       (`solve`: matrix-free CG in JAX's float dtype).
@@ -219,14 +221,11 @@ def _cg(A, b, tol):
 
 
 def _amg(A, b, tol):
-    try:
-        import pyamg
-    except ImportError:
-        raise ValueError("solver: 'amg' needs PyAMG (pip install 'lepp[vem]')") from None
+    if not _has_pyamg():
+        raise ValueError("solver: 'amg' needs PyAMG (pip install 'lepp[vem]')")
     if b.size == 0:
         return b, {}
-    ml = pyamg.smoothed_aggregation_solver(A, symmetry="symmetric")
-    return _krylov(A, b, tol, ml.aspreconditioner(cycle="V"))
+    return _krylov(A, b, tol, multigrid(A))
 
 
 _SCIPY = {"direct": _direct, "cg": _cg, "amg": _amg}
