@@ -6,7 +6,8 @@ repeats). Prints the warm median of each step (the first call, with JAX compilat
 - `mesh`: `lepp.mesh(points)` (max-area repair);
 - `assemble`: `lepp.vem.assemble(mesh, source=1)`: topology, element quantities, the CSR matrix and load;
 - `reduce`: the system on the free vertices (Dirichlet data applied);
-- `amg setup` / `amg solve`: PyAMG smoothed aggregation, then CG preconditioned by its V-cycle to 1e-8;
+- `multigrid setup` / `CG solve`: `lepp.vem`'s multigrid (`solver="amg"`: PyAMG's root-node hierarchy,
+  the VEM smoother), then CG preconditioned by its V-cycle to 1e-8;
 - `poisson`: `lepp.vem.poisson(mesh, 1, solver="amg", tol=1e-8)` end to end (one run).
 """
 
@@ -36,25 +37,25 @@ def main():
     for name, t in rows:
         print(f"{name}: first {t.first:.2f} s, warm median {t.median:.2f} s", flush=True)
     try:
-        import pyamg
+        from lepp.vem._multigrid import multigrid
     except ImportError:
-        pyamg = None
-    if pyamg is not None:
-        t_setup = measure(lambda: pyamg.smoothed_aggregation_solver(A, symmetry="symmetric"), 1, warm=False)
-        ml = pyamg.smoothed_aggregation_solver(A, symmetry="symmetric")
+        multigrid = None
+    if multigrid is not None:
         from scipy.sparse.linalg import cg
 
+        t_setup = measure(lambda: multigrid(A), 1, warm=False)
+        M = multigrid(A)
         its = []
 
         def amg_solve():
             its.clear()
-            x, code = cg(A, b, rtol=1e-8, maxiter=500, M=ml.aspreconditioner(), callback=lambda _: its.append(1))
+            x, code = cg(A, b, rtol=1e-8, atol=0.0, maxiter=500, M=M, callback=lambda _: its.append(1))
             if code != 0:
-                print(f"amg-preconditioned CG did not reach 1e-8 in {len(its)} iterations")
+                print(f"multigrid-preconditioned CG did not reach 1e-8 in {len(its)} iterations")
             return x
 
         t_solve = measure(amg_solve, 1, warm=False)
-        rows += [("amg setup", t_setup), (f"amg solve ({len(its)} CG iterations)", t_solve)]
+        rows += [("multigrid setup", t_setup), (f"CG solve ({len(its)} iterations)", t_solve)]
         t0 = time.perf_counter()
         lepp.vem.poisson(m, 1.0, solver="amg", tol=1e-8)
         print(f"poisson end to end (amg): {time.perf_counter() - t0:.2f} s")

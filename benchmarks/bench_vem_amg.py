@@ -171,17 +171,11 @@ def positive_blocks(A, theta=0.1, cap=None):
     n = 1e6), cut into runs of at most `cap` vertices when `cap` is given (which loses most of the gain).
     `(subdomain, subdomain_ptr)` (each block's indices sorted, blocks in order of their first vertex) for
     pyamg's Schwarz kernel, or None when every block is a single vertex."""
-    from scipy.sparse.csgraph import connected_components
+    from lepp.vem._multigrid import positive_components
 
-    A = sp.csr_array(A)
-    dg = A.diagonal()
-    r = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-    c = A.indices
-    strong = (r != c) & (A.data > theta * np.sqrt(np.abs(dg[r] * dg[c])))
-    if not strong.any():
+    lab = positive_components(sp.csr_matrix(A), theta)
+    if lab is None:
         return None
-    G = sp.csr_array((np.ones(int(strong.sum())), (r[strong], c[strong])), shape=A.shape)
-    _, lab = connected_components(G, directed=False)
     order = np.argsort(lab, kind="stable")
     counts = np.bincount(lab)
     if cap:  # cut every component into runs of at most `cap` vertices (in vertex order)
@@ -205,29 +199,6 @@ def polygon_blocks(P):
     return f[order].astype(np.int32), ptr.astype(np.int32)
 
 
-def block_inverses(A, subdomain, ptr):
-    """`(inv_subblock, inv_subblock_ptr)` for pyamg's `schwarz`: the inverses of the diagonal blocks, batched by
-    block size (pyamg's own `schwarz_parameters` calls LAPACK once per block from a Python loop)."""
-    from pyamg import amg_core
-
-    A = sp.csr_array(A)
-    A.sort_indices()
-    sizes = np.diff(ptr)
-    inv_ptr = np.zeros(ptr.shape, dtype=A.indices.dtype)
-    inv_ptr[1:] = np.cumsum(sizes * sizes)
-    inv = np.zeros(int(inv_ptr[-1]), dtype=A.dtype)
-    amg_core.extract_subblocks(A.indptr, A.indices, A.data, inv, inv_ptr, subdomain, ptr, int(ptr.size - 1),
-                               A.shape[0])
-    for k in np.unique(sizes):
-        which = np.flatnonzero(sizes == k)
-        if k == 1:
-            inv[inv_ptr[which]] = 1.0 / inv[inv_ptr[which]]
-            continue
-        idx = inv_ptr[which][:, None] + np.arange(k * k)
-        inv[idx] = np.linalg.inv(inv[idx].reshape(-1, k, k)).reshape(-1, k * k)
-    return inv, inv_ptr
-
-
 def block_smoother(ml, blocks, sweeps="symmetric", kind="blocks"):
     """Replace the smoothers on every level but the coarsest by Gauss-Seidel on the blocks `blocks(level, A)`
     (`(subdomain, subdomain_ptr)` or None: point Gauss-Seidel), calling pyamg's kernels directly.
@@ -240,6 +211,8 @@ def block_smoother(ml, blocks, sweeps="symmetric", kind="blocks"):
       symmetric).
     """
     from pyamg import amg_core
+
+    from lepp.vem._multigrid import block_inverses
 
     for i, lvl in enumerate(ml.levels[:-1]):
         A = sp.csr_array(lvl.A)

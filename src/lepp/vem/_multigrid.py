@@ -30,19 +30,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["POSITIVE_COUPLING", "positive_blocks", "multigrid"]
+__all__ = ["POSITIVE_COUPLING", "positive_components", "positive_blocks", "block_inverses", "multigrid"]
 
 #: A coupling is strong and positive when `a_ij > POSITIVE_COUPLING * sqrt(a_ii a_jj)`.
 POSITIVE_COUPLING = 0.1
 
 
-def positive_blocks(A, theta: float = POSITIVE_COUPLING):
-    """The connected components of two or more vertices of the strong positive couplings of `A`.
-
-    `A`: `(n, n)` SciPy CSR, sorted indices. Returns `(subdomain, subdomain_ptr)`, int32: block `k` is
-    `subdomain[subdomain_ptr[k]:subdomain_ptr[k + 1]]` (sorted vertex ids, blocks in order of their
-    smallest vertex), or None when no coupling is strong and positive.
-    """
+def positive_components(A, theta: float = POSITIVE_COUPLING):
+    """`(n,)` int labels of the connected components of the strong positive couplings of `A`
+    (`a_ij > theta sqrt(a_ii a_jj)`, `i != j`; a vertex without one is a component of its own, labels in
+    order of each component's smallest vertex), or None when no coupling is strong and positive.
+    `A`: `(n, n)` SciPy CSR."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
 
@@ -53,7 +51,19 @@ def positive_blocks(A, theta: float = POSITIVE_COUPLING):
     if not strong.any():
         return None
     graph = sp.csr_matrix((np.ones(int(strong.sum())), (r[strong], c[strong])), shape=A.shape)
-    _, label = connected_components(graph, directed=False)
+    return connected_components(graph, directed=False)[1]
+
+
+def positive_blocks(A, theta: float = POSITIVE_COUPLING):
+    """The `positive_components` of two or more vertices, as blocks for PyAMG's Schwarz kernel.
+
+    `A`: `(n, n)` SciPy CSR, sorted indices. Returns `(subdomain, subdomain_ptr)`, int32: block `k` is
+    `subdomain[subdomain_ptr[k]:subdomain_ptr[k + 1]]` (sorted vertex ids, blocks in order of their
+    smallest vertex), or None when no coupling is strong and positive.
+    """
+    label = positive_components(A, theta)
+    if label is None:
+        return None
     counts = np.bincount(label)
     order = np.argsort(label, kind="stable")
     order = order[counts[label[order]] > 1]
@@ -61,8 +71,9 @@ def positive_blocks(A, theta: float = POSITIVE_COUPLING):
     return order.astype(np.int32), np.concatenate([[0], np.cumsum(sizes)]).astype(np.int32)
 
 
-def _block_inverses(A, subdomain, ptr):
-    """`(inverses, inverses_ptr)`: the inverse of every diagonal block of `A`, batched by block size."""
+def block_inverses(A, subdomain, ptr):
+    """`(inverses, inverses_ptr)`: the inverse of every diagonal block `subdomain[ptr[k]:ptr[k + 1]]` of `A`
+    (CSR, sorted indices), batched by block size (PyAMG's `schwarz_parameters` inverts them one by one)."""
     from pyamg import amg_core
 
     sizes = np.diff(ptr)
@@ -83,7 +94,7 @@ class _HybridSweeps:
     def __init__(self, A):
         self.A = A
         blocks = positive_blocks(A)
-        self.blocks = None if blocks is None else (*blocks, *_block_inverses(A, *blocks))
+        self.blocks = None if blocks is None else (*blocks, *block_inverses(A, *blocks))
 
     def _blocks(self, x, b, forward: bool) -> None:
         from pyamg import amg_core
