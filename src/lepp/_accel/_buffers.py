@@ -8,13 +8,24 @@ aligned buffer to an XLA:CPU device array several times faster
 temporaries stay small: in cache, and in memory the allocator reuses. A
 fresh large temporary has its pages faulted in on first touch, which on a
 virtual machine can cost more than the arithmetic (docs/performance.md).
+
+`huge_pages(False)` stops NumPy from asking for transparent huge pages for
+its large arrays: where the kernel compacts memory to serve them on the
+fault (`defrag` set to `madvise`, a common default), a fault can stall for
+milliseconds, and the same `from_arrays` call at 1e6 points took 0.26 to
+1.8 s instead of 0.28 to 0.37 s. With 1e7 points the 4 kB faults cost more
+than the stalls. The `lepp` program turns huge pages off for its own
+process below `HUGE_PAGES_MIN_POINTS`; a library user can set
+`NUMPY_MADVISE_HUGEPAGE=0` instead.
 """
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
-__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks"]
+__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS"]
 
 #: Items per block of `blocks`: temporaries of a few MB.
 BLOCK = 1 << 16
@@ -23,6 +34,24 @@ BLOCK = 1 << 16
 def blocks(n: int, size: int = BLOCK) -> list[slice]:
     """`range(n)` as consecutive slices of `size` items (the last one shorter; none for `n = 0`)."""
     return [slice(s, min(s + size, n)) for s in range(0, n, size)]
+
+
+#: From this many points the `lepp` program lets NumPy use huge pages: there the 4 kB page faults of
+#: gigabytes of arrays cost more than the stalls (docs/performance.md).
+HUGE_PAGES_MIN_POINTS = 5_000_000
+
+
+def huge_pages(enabled: bool) -> bool:
+    """Turn NumPy's `madvise(MADV_HUGEPAGE)` of large arrays on or off for the arrays allocated from now on,
+    unless the environment sets `NUMPY_MADVISE_HUGEPAGE` itself (the user's choice wins). True if set here."""
+    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:
+        return False
+    try:
+        from numpy._core.multiarray import _set_madvise_hugepage
+    except ImportError:  # another NumPy layout: leave it
+        return False
+    _set_madvise_hugepage(bool(enabled))
+    return True
 
 
 def aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:

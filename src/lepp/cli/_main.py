@@ -57,6 +57,7 @@ import time
 import traceback
 from typing import Callable, Iterator
 
+from .._accel import HUGE_PAGES_MIN_POINTS, huge_pages
 from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
 from ._xla_log import live_stderr, xla_log_filtered
@@ -376,11 +377,18 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
     own_off = args.mesh_format == "off" and args.cells == "polygon"  # lepp's OFF writer, not meshio's
     with ui.phase(f"reading {os.path.basename(args.input)}" if args.random is None else "generating points"):
         data, source = load_input(args, warm_up=_mesh_warm_up(args.repair), vertex_text=own_off)
+    if args.own_process and _num_points(data) >= HUGE_PAGES_MIN_POINTS:
+        huge_pages(True)  # for the triangulation and the mesh of a large file (lepp._accel)
     try:
         return _mesh_and_write(args, ui, data, source)
     finally:
         if args.vertex_text is not None:
             args.vertex_text.close()
+
+
+def _num_points(data) -> int:
+    """The number of points of `load_input`'s data (a point array or a `Triangulation`)."""
+    return int(data.num_points if hasattr(data, "num_points") else len(data))
 
 
 def _mesh_and_write(args: argparse.Namespace, ui: UI, data, source: dict) -> int:
@@ -517,6 +525,8 @@ def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.own_process = argv is None  # the program itself: it may fork a reader (lepp.cli._background_read)
+    if args.own_process:  # a process-wide NumPy setting: only in lepp's own process (lepp._accel)
+        huge_pages(getattr(args, "random", None) is not None and args.random >= HUGE_PAGES_MIN_POINTS)
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_INPUT
