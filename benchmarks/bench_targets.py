@@ -10,7 +10,8 @@ Rows (each measured in this run, on this machine; medians of `--repeats`):
 - `arrays -> polygons`: `Triangulation.from_arrays(points, triangles)` then
   `lepp.mesh`, warm (compiled), uniform points in the unit square, Triangle's
   triangles (the C++ reference's "half-edge build + labelling + traversal +
-  repair");
+  repair"); then the same with NumPy's transparent huge pages off (what
+  `NUMPY_MADVISE_HUGEPAGE=0` does);
 - `lepp.mesh 1e5` and `1e6` and their ratio (linear growth), with Triangle's
   triangle order and with `reorder=True` (Morton order);
 - `command .node/.ele -> OFF`: the whole `lepp mesh` process on Triangle's
@@ -88,6 +89,14 @@ def main() -> None:
     tris = tr.triangulate({"vertices": pts}, "Q")["triangles"]
     a2p = median_of(lambda: lepp.mesh(lepp.Triangulation.from_arrays(pts, tris)), args.repeats)
     rows.append((f"arrays -> polygons, {n:.0e} points (warm)", a2p, "<= 0.45 (C++ reference 0.64)"))
+    from lepp._accel import huge_pages  # what NUMPY_MADVISE_HUGEPAGE=0 does, in this process
+
+    if huge_pages(False):
+        try:
+            a2p = median_of(lambda: lepp.mesh(lepp.Triangulation.from_arrays(pts, tris)), args.repeats)
+        finally:
+            huge_pages(True)
+        rows.append(("  the same, NumPy's huge pages off", a2p, "(page-fault stalls: docs/performance.md)"))
 
     for reorder in (False, True):
         t = {}
