@@ -11,12 +11,12 @@ virtual machine can cost more than the arithmetic (docs/performance.md).
 
 `huge_pages(False)` stops NumPy from asking for transparent huge pages for
 its large arrays: where the kernel compacts memory to serve them on the
-fault (`defrag` set to `madvise`, a common default), a fault can stall for
-milliseconds, and the same `from_arrays` call at 1e6 points took 0.26 to
-1.8 s instead of 0.28 to 0.37 s. With 1e7 points the 4 kB faults cost more
-than the stalls. The `lepp` program turns huge pages off for its own
-process below `HUGE_PAGES_MIN_POINTS`; a library user can set
-`NUMPY_MADVISE_HUGEPAGE=0` instead.
+fault (`defrag` set to `madvise`, a common default), a fault can stall, and
+the same `from_arrays` call then varies several-fold; with 1e7 points the
+4 kB faults cost more than the stalls (docs/performance.md). The `lepp`
+program turns huge pages off for its own process below
+`HUGE_PAGES_MIN_POINTS`; a library user can set `NUMPY_MADVISE_HUGEPAGE=0`
+instead.
 """
 
 from __future__ import annotations

@@ -1,16 +1,16 @@
 """Multigrid for the VEM system: PyAMG's root-node hierarchy with a smoother made for the VEM matrix.
 
 The dofi-dofi stabilisation makes every element matrix dense over its
-polygon, and about 7 % of the rows (at 1e5 points) have a strong *positive*
-coupling `a_ij > 0.1 sqrt(a_ii a_jj)`, up to `0.97 sqrt(a_ii a_jj)`, almost
+polygon, and some rows have a strong *positive* coupling
+`a_ij > 0.1 sqrt(a_ii a_jj)` (nearly `sqrt(a_ii a_jj)` at worst), almost
 always between two vertices of one polygon that share no edge. These
-couplings chain up into components of up to ~1000 vertices. Point
+couplings chain up into components of hundreds of vertices. Point
 Gauss-Seidel barely smooths the error along such a chain (a pair coupled by
 `s` contracts by `s^2` a sweep) and piecewise-constant aggregates do not
-capture it, so smoothed aggregation needs 180-600 CG iterations where the
-P1 matrix of the same points needs 34. Solving each component exactly in
-the smoother closes that gap (`benchmarks/bench_vem_amg.py`, every variant
-measured; docs/vem.md):
+capture it, so smoothed aggregation needs several times the CG iterations
+of the P1 matrix of the same points. Solving each component exactly in the
+smoother closes that gap (`benchmarks/bench_vem_amg.py` measures every
+variant; the numbers are in docs/vem.md):
 
 - hierarchy: `pyamg.rootnode_solver` (energy-minimising prolongation, two
   iterations, no candidate improvement);
