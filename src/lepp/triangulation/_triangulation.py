@@ -181,17 +181,21 @@ def _ray_hits(tris: np.ndarray, ys) -> np.ndarray:
     return np.concatenate([tris[:, j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)])
 
 
-def _corner_scan(geo: np.ndarray, tris: np.ndarray, crossings: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """`(area2, crossings)`: doubled signed areas `(T,)` float64 (exact signs where float64 is unsure,
-    `fix_orientations`) and, if asked, the ray crossings per vertex `(V,)` (`_ray_hits`), in blocks."""
-    area2 = np.empty(tris.shape[0])
+def _corner_scan(geo: np.ndarray, tris: np.ndarray, crossings: bool,
+                 areas: bool = True) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """`(area2, crossings)`, in blocks, each if asked (else None): doubled signed areas `(T,)` float64
+    (exact signs where float64 is unsure, `fix_orientations`) and the ray crossings per vertex `(V,)`
+    (`_ray_hits`)."""
+    area2 = np.empty(tris.shape[0]) if areas else None
     hits = []
     for s in blocks(tris.shape[0]):
         corners = _corner_coordinates(geo, tris[s])
         if crossings:
             hits.append(_ray_hits(tris[s], corners[3:]))
-        area2[s] = double_areas(*corners)
-    fix_orientations(geo, tris, area2)
+        if areas:
+            area2[s] = double_areas(*corners)
+    if areas:
+        fix_orientations(geo, tris, area2)
     return area2, (np.bincount(np.concatenate(hits), minlength=geo.shape[0]) if crossings else None)
 
 
@@ -328,6 +332,10 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
     return twins
 
 
+#: The column of `neighbors` across half-edge `j` (from vertex `j` to `j + 1`): the one opposite vertex `(j + 2) % 3`.
+_OPPOSITE = [2, 0, 1]
+
+
 def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np.ndarray:
     """Twins from Triangle/Qhull-style neighbours (`neighbors[t, j]` is opposite vertex j).
 
@@ -354,7 +362,7 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
         # twin starts at the end b in the neighbour n: find b among n's vertices.
         # With the involution check below this also proves that the twin ends
         # at the start of h (its own twin is h), so no further check is needed.
-        nbh = nb[s][:, [2, 0, 1]]
+        nbh = nb[s][:, _OPPOSITE]
         inner = nbh >= 0
         n = np.where(inner, nbh, 0).astype(np.intp)
         b = tris[s][:, [1, 2, 0]]
@@ -369,14 +377,13 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
         inner = t < nh
         consistent &= bool((tw.take(t[inner].astype(np.intp)) == h[inner]).all())
     if not consistent:
-        _explain_bad_neighbors(tris, nb, tw)
+        _explain_bad_neighbors(tris, nb)
     return tw
 
 
-def _explain_bad_neighbors(tris, nb, tw) -> None:
+def _explain_bad_neighbors(tris, nb) -> None:
     """Raise the `ValueError` for neighbours that failed the checks (slow path)."""
-    nh = tw.shape[0]
-    nbh = nb[:, [2, 0, 1]].reshape(-1)
+    nbh = nb[:, _OPPOSITE].reshape(-1)
     inner = nbh >= 0
     a = tris.reshape(-1)
     b = np.roll(tris, -1, axis=1).reshape(-1)
@@ -631,7 +638,7 @@ class Triangulation:
         if flipped.any():
             twins = twins_of(tris, flipped)
             if check_overlap:  # the wedges of the flipped triangles turn the other way
-                crossings = _corner_scan(geo, tris, True)[1]
+                crossings = _corner_scan(geo, tris, True, areas=False)[1]
         else:
             twins = guess.result()
         _check_manifold_vertices(tris, twins, V)

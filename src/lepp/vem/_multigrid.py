@@ -108,14 +108,14 @@ class _HybridSweeps:
         amg_core.overlapping_schwarz_csr(A.indptr, A.indices, A.data, x, b, inv, inv_ptr, sub, ptr, nb, A.shape[0],
                                          lo, hi, step)
 
-    def forward(self, _, x, b) -> None:
+    def forward(self, x, b) -> None:
         from pyamg import amg_core
 
         A = self.A
         amg_core.gauss_seidel(A.indptr, A.indices, A.data, x, b, 0, A.shape[0], 1)
         self._blocks(x, b, True)
 
-    def backward(self, _, x, b) -> None:
+    def backward(self, x, b) -> None:
         from pyamg import amg_core
 
         A = self.A
@@ -142,11 +142,10 @@ def multigrid(A):
         lvl = levels[i]
         if i == len(levels) - 1:
             return ml.coarse_solver(lvl.A, b)
-        A_i = mats[i]
         x = np.zeros_like(b)
-        sweeps[i].forward(A_i, x, b)
-        x += lvl.P @ cycle(i + 1, lvl.R @ (b - A_i @ x))
-        sweeps[i].backward(A_i, x, b)
+        sweeps[i].forward(x, b)
+        x += lvl.P @ cycle(i + 1, lvl.R @ (b - mats[i] @ x))
+        sweeps[i].backward(x, b)
         return x
 
     return LinearOperator(A.shape, lambda b: cycle(0, np.ravel(b)), dtype=A.dtype)

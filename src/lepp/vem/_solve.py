@@ -26,7 +26,6 @@ from ._assembly import (
     problem_data,
 )
 from ._boundary import values_at, vertex_array
-from ._multigrid import multigrid
 from ._elements import (
     ElementGeometry,
     apply_stiffness,
@@ -38,6 +37,7 @@ from ._elements import (
     stiffness_diagonal,
     vertex_load,
 )
+from ._multigrid import multigrid
 
 __all__ = ["VemSolution", "VemError", "poisson", "solve", "SOLVERS", "DIRECT_LIMIT"]
 
