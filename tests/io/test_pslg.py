@@ -374,3 +374,20 @@ def test_lepp_mesh_command_on_poly_files(tmp_path, capsys):
     assert main(["mesh", str(tmp_path / "p.txt"), "-o", str(tmp_path / "p.off"), "--max-area", "0.1"]) == 2
     err = capsys.readouterr().err
     assert "--convex-hull" in err and "apply to .poly input only" in err
+
+
+def test_area_constraints_this_machine_cannot_hold_are_refused_before_triangle_runs():
+    """A far vertex or a tiny area would have Triangle refine until the memory runs out (the command's fuzz
+    test once drew a vertex at 1e11 beside a region of maximum area 0.05)."""
+    square = {"vertices": [[0, 0], [1, 0], [1, 1], [0, 1]], "segments": [[0, 1], [1, 2], [2, 3], [3, 0]]}
+    far = dict(square, vertices=[[0, 0], [99999999999, 0], [1, 1], [0, 1]], regions=[[0.2, 0.2, 3, 0.05]])
+    for domain, options in ((square, {"max_area": 1e-14}), (dict(square, regions=[[0.5, 0.5, 1, 1e-14]]), {}),
+                            (far, {})):
+        with pytest.raises(ValueError, match=r"^area constraints: \S+ points need more than .* of memory"):
+            lepp.io.triangulate_pslg(domain, **options)
+    # a region's own constraint applies only there: a tiny region with a tiny area is fine
+    hole_sized = dict(square, vertices=square["vertices"] + [[0.5, 0.5], [0.5 + 1e-5, 0.5], [0.5, 0.5 + 1e-5]],
+                      segments=square["segments"] + [[4, 5], [5, 6], [6, 4]],
+                      regions=[[0.5 + 2e-6, 0.5 + 2e-6, 1, 1e-14], [0.9, 0.9, 2, 0]])
+    d = lepp.io.triangulate_pslg(hole_sized, max_area=0.01)
+    assert d.triangulation.num_triangles > 100

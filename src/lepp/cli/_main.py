@@ -166,26 +166,6 @@ class UI:
 # -- shared helpers for subcommands ----------------------------------------
 
 
-# `lepp mesh --random N` peaks at about 600 bytes a point (1e6 points); the points, the triangulation and the
-# labels alone take over 200, so larger counts than memory / 200 cannot run at all and are refused up front
-_MIN_BYTES_PER_POINT = 200
-
-
-def _memory_bytes() -> int | None:
-    """Physical memory of this machine in bytes (None where unknown)."""
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (AttributeError, ValueError, OSError):
-        return None
-
-
-def _bytes_text(n: float) -> str:
-    for unit in ("bytes", "kB", "MB", "GB", "TB"):
-        if n < 1000 or unit == "TB":
-            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.3g} {unit}"
-        n /= 1000
-
-
 def _positive_int(text: str) -> int:
     """A point count for `--random` (`1e6` allowed): at least 3, and arrays that fit in this machine's memory."""
     try:
@@ -194,11 +174,11 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
     if n < 3:
         raise argparse.ArgumentTypeError(f"need at least 3 points, got {n}")
-    memory = _memory_bytes()
-    if memory and n * _MIN_BYTES_PER_POINT > memory:
-        raise argparse.ArgumentTypeError(
-            f"{text} points need more than {_bytes_text(n * _MIN_BYTES_PER_POINT)} of memory; this machine has "
-            f"{_bytes_text(memory)} (at most about {memory // _MIN_BYTES_PER_POINT:.2g} points)")
+    from ..io import too_big
+
+    why = too_big(n, text)
+    if why:
+        raise argparse.ArgumentTypeError(why)
     return n
 
 

@@ -6,6 +6,7 @@ Every input goes through one reader table (`read_input`, `supported_inputs`).
 from ._atomic import Staged, commit_file, commit_files, discard_file, stage_file
 from ._outputs import MESH_OUTPUTS, check_outputs, image_format, mesh_format
 from ._formats import Polygons, polygon_cell_data, write_mesh
+from ._memory import too_big
 from ._pslg import PSLG, Domain, mesh_domain, read_poly, triangulate_pslg, write_poly
 from ._readers import (
     KINDS,

@@ -24,6 +24,7 @@ import re
 import numpy as np
 
 from ..triangulation import NodeIds, Triangulation, as_integers, as_points, normalization_exponent, read_node, scaled
+from ._memory import too_big
 
 __all__ = ["PSLG", "Domain", "read_poly", "write_poly", "triangulate_pslg", "mesh_domain"]
 
@@ -346,6 +347,35 @@ def _switches(conforming, convex_hull, min_angle, max_area, regional_areas, has_
     return s + "nzQ"
 
 
+def _expected_points(p: PSLG, max_area: float | None, regional_areas: bool, convex_hull: bool) -> float | None:
+    """About how many points Triangle's area constraints ask for: the domain's area over the maximum
+    triangle area that holds there (a region's own, else `max_area`), halved (`T ~ 2V`); a lower bound,
+    the refinement makes smaller triangles. None without any area constraint.
+
+    Found from one plain triangulation of the PSLG (`p`, its vertices only) whose regions carry
+    their row number as attribute: every triangle then says whose constraint applies to it.
+    """
+    import triangle as tr
+
+    limits = p.regions[:, 3] if regional_areas and p.regions.shape[0] else np.zeros(0)
+    if max_area is None and not (limits > 0).any():
+        return None
+    regions = p.regions.copy()
+    regions[:, 2] = np.arange(1, regions.shape[0] + 1)
+    out = tr.triangulate(dataclasses.replace(p, regions=regions).as_triangle_input(),
+                         "p" + ("c" if convex_hull else "") + ("A" if regions.shape[0] else "") + "zQ")
+    tris = out.get("triangles")
+    if tris is None or len(tris) == 0:
+        return None  # the run itself says why
+    x, y = (out["vertices"][:, c][tris] for c in (0, 1))
+    area = 0.5 * np.abs((x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0]))
+    row = (np.asarray(out["triangle_attributes"])[:, 0].astype(np.int64) - 1 if "triangle_attributes" in out
+           else np.full(len(tris), -1))
+    own = np.where(row >= 0, limits[np.maximum(row, 0)] if limits.size else 0.0, 0.0)
+    limit = np.where(own > 0, own, np.inf if max_area is None else max_area)
+    return 0.5 * float(np.sum(area / limit))
+
+
 def triangulate_pslg(
     domain,
     *,
@@ -395,7 +425,11 @@ def triangulate_pslg(
     sw = _switches(
         conforming, convex_hull, min_angle, max_area, regional_areas, p.regions.shape[0] > 0, switches
     )
-    out = tr.triangulate(p.scaled(-k).as_triangle_input(), sw)
+    ps = p.scaled(-k)
+    why = too_big(_expected_points(ps, max_area, regional_areas, convex_hull) or 0)
+    if why:
+        raise ValueError(f"area constraints: {why} (the domain's area over its maximum triangle areas)")
+    out = tr.triangulate(ps.as_triangle_input(), sw)
     out["vertices"] = scaled(out["vertices"], k)
     tris = out.get("triangles")
     if tris is None or len(tris) == 0:
