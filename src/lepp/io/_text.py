@@ -493,6 +493,7 @@ def mesh_stats(mesh, extra: dict | None = None) -> dict:
 
 
 def stats_json(stats: dict) -> bytes:
+    """`stats` (e.g. `mesh_stats(mesh)`) as indented UTF-8 JSON with a final newline: what `--stats` writes."""
     return (json.dumps(stats, indent=2) + "\n").encode()
 
 
