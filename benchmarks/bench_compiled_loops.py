@@ -98,16 +98,16 @@ def walk_nb(links, triangles, longest, twins, frontier, roots, T, nfront):
                 if x >= 0:  # a triangle: its e1 then e2
                     t = x
                     poly[t] = i
-                    x2 = links[t, 2]; v2 = links[t, 3]
-                    x1 = links[t, 0]; v1 = links[t, 1]
+                    x2 = links[t, 1]
+                    x1 = links[t, 0]
                     if sp + 2 > stack.size:
                         ns = np.empty(stack.size * 2, np.int64); ns[:sp] = stack[:sp]; stack = ns
-                    # encode a frontier slot as a negative: -(1 + (h | v << 32))
-                    stack[sp] = x2 if x2 >= 0 else -(1 + ((~x2) | (np.int64(v2) << 32))); sp += 1
-                    stack[sp] = x1 if x1 >= 0 else -(1 + ((~x1) | (np.int64(v1) << 32))); sp += 1
+                    # encode a frontier slot h as a negative: -(1 + h)
+                    stack[sp] = x2 if x2 >= 0 else -(1 + ~x2); sp += 1
+                    stack[sp] = x1 if x1 >= 0 else -(1 + ~x1); sp += 1
                 else:
                     y = -(x + 1)
-                    hes[n] = y & 0xFFFFFFFF; verts[n] = y >> 32; n += 1
+                    hes[n] = y; verts[n] = triangles[y // 3, y % 3]; n += 1
         offsets[i + 1] = n
     return offsets, verts, hes, poly
 

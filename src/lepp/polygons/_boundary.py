@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._accel import halves, side_by_side
+from .._accel import blocks, halves, side_by_side
 from ._trees import subtree_sums, tree_levels
 
 __all__ = ["tree_walk"]
@@ -44,7 +44,7 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     would take after `L`. (`polygon_walk` starts every cycle at its smallest
     half-edge id instead; rotating to it is an extra pass, docs/performance.md.)
 
-    **Arguments:** NumPy `links` `(T, 4)` int32 from `lepp.polygons._trees.tree_links`
+    **Arguments:** NumPy `links` `(T, 2)` int32 from `lepp.polygons._trees.tree_links`
     (cuts applied with `cut_links`), `triangles` `(T, 3)`, `longest` `(T,)`,
     `twins` `(3T,)` (real twins), `frontier` `(3T,)` bool, `roots` `(P,)`
     sorted root triangles (polygon `i` is the tree of `roots[i]`), `valid`
@@ -56,30 +56,28 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     valid triangle once (corrupt arrays). Not jittable.
     """
     T = links.shape[0]
-    pairs = np.ascontiguousarray(links).view(np.int64)  # (T, 2): x | v << 32 for e1, e2
     batches = [roots[s].astype(np.int64) for s in halves(roots.size, "tree walk")]  # a thread each (lepp._accel)
-    ups = side_by_side([lambda b=b: _tree_sizes(pairs, b, longest, twins, frontier, T) for b in batches])
+    ups = side_by_side([lambda b=b: _tree_sizes(links, b, longest, twins, frontier, T) for b in batches])
     offsets = np.zeros(roots.size + 1, np.int64)
     np.cumsum(np.concatenate([up[0] for up in ups]), out=offsets[1:])
-    out = np.empty(int(offsets[-1]), np.int64)  # half-edge | vertex << 32
+    half_edges = np.empty(int(offsets[-1]), np.int32)
+    vertices = np.empty_like(half_edges)
     poly_of = np.full(T, T, np.int32)
     firsts = np.cumsum([0] + [b.size for b in batches])
-    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, out, poly_of)
+    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, half_edges, vertices, poly_of)
                   for up, f in zip(ups, firsts)])
     seen = sum(up[-2] for up in ups)
     ok = all(up[-1] for up in ups) and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
-    both = out.view(np.int32).reshape(-1, 2)
-    return offsets, np.ascontiguousarray(both[:, 1]), np.ascontiguousarray(both[:, 0]), poly_of, ok
+    return offsets, vertices, half_edges, poly_of, ok
 
 
-
-def _tree_sizes(pairs, roots, longest, twins, frontier, limit):
+def _tree_sizes(links, roots, longest, twins, frontier, limit):
     """Up pass of `tree_walk` for one batch of roots: `(k, L, own, paired, levels, firsts, size0, seen, ok)`,
     where `k` `(P,)` is every polygon's number of edges."""
     L = 3 * roots + longest[roots]
     own = frontier[L]
     paired = np.flatnonzero(~own)
-    levels, seen, ok = tree_levels(pairs, np.concatenate([roots, twins[L[paired]] // 3]), limit)
+    levels, seen, ok = tree_levels(links, np.concatenate([roots, twins[L[paired]] // 3]), limit)
     sizes, firsts = subtree_sums(levels, 1)
     size0 = sizes[0]
     P = roots.size
@@ -88,15 +86,15 @@ def _tree_sizes(pairs, roots, longest, twins, frontier, limit):
     return k, L, own, paired, levels, firsts, size0, seen, ok
 
 
-def _tree_slots(up, offsets, first, triangles, out, poly_of) -> None:
+def _tree_slots(up, offsets, first, triangles, half_edges, vertices, poly_of) -> None:
     """Down pass of `tree_walk` for the batch `_tree_sizes` measured, its polygons numbered from
-    `first`: writes their slots of `out` and `poly_of`."""
+    `first`: writes their slots of `half_edges`, `vertices` and `poly_of`."""
     k, L, own, paired, levels, firsts, size0, _, _ = up
     P = k.size
     start = offsets[first : first + P]
-    out[start[own]] = L[own] | (triangles.reshape(-1)[L[own]].astype(np.int64) << 32)
+    half_edges[start[own]] = L[own]
     # down: slot | polygon << 32 of every half-edge (frontier: written; link: the child's first)
-    low = np.int64(0xFFFFFFFF)  # also flips ~x in the low half back to the frontier half-edge id
+    low = np.int64(0xFFFFFFFF)
     sp = np.concatenate([start + own, start[paired] + size0[:P][paired] + 1])
     sp |= (np.concatenate([np.arange(P), paired]) + first) << 32
     for (cur, x, link), s1 in zip(levels, firsts):
@@ -106,5 +104,9 @@ def _tree_slots(up, offsets, first, triangles, out, poly_of) -> None:
         np.add(sp, s1 + 1, out=slots[:, 1])  # part(e1) has s1 + 1 half-edges
         slots = slots.ravel()
         edge = ~link
-        out[np.compress(edge, slots) & low] = np.compress(edge, x) ^ low
+        half_edges[np.compress(edge, slots) & low] = ~np.compress(edge, x)
         sp = np.compress(link, slots)
+    origin = triangles.reshape(-1)
+    for b in blocks(int(offsets[first + P] - offsets[first])):  # the origin of every half-edge
+        s = slice(offsets[first] + b.start, offsets[first] + b.stop)
+        np.take(origin, half_edges[s], out=vertices[s])

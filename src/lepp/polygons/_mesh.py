@@ -231,7 +231,7 @@ def _repair(st: _Stage, repair: Repair):
     """Cut every region at its tips (`repair_barriers`), then the barrier edges without tips and the pinches.
 
     **Returns:** `(rr, final, links)`: the `RepairResult`, the `(3T,)` bool
-    polygon borders after the cuts and the `(T, 4)` tree links before them.
+    polygon borders after the cuts and the `(T, 2)` tree links before them.
     """
     d = st.device
     # issued once the regions are on the host: run concurrently with the region kernels, they slowed them

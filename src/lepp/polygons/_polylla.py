@@ -280,7 +280,7 @@ class _Walker:
     parent: np.ndarray  # (T,) int64 region trees
     num_regions: int
     frontier: np.ndarray  # (3T,) bool, region borders
-    links: np.ndarray  # (T, 4) int32 `tree_links` before any cut
+    links: np.ndarray  # (T, 2) int32 `tree_links` before any cut
     seeds: np.ndarray  # (R,) int64 ascending seed half-edges, one per region
     area_points: np.ndarray  # (V, 2) float64, the points scaled by a power of two for areas
 

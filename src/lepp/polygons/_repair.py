@@ -258,7 +258,7 @@ def subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, r
     a node's weight plus its children's subtrees, added in child-id order
     (a paired root's children are its `e1`, `e2` children and its partner).
 
-    **Arguments:** NumPy `links` `(T, 4)` int32 (`tree_links` on the
+    **Arguments:** NumPy `links` `(T, 2)` int32 (`tree_links` on the
     region-level `frontier`, no cuts), `points`, `triangles`, real `twins`,
     `longest` `(T,)`, `frontier` `(3T,)` bool, `roots` `(R,)` distinct region
     roots.
@@ -267,8 +267,7 @@ def subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, r
     roots = np.asarray(roots, dtype=np.int64)
     L = 3 * roots + longest[roots]
     paired = np.flatnonzero(~frontier[L])
-    levels, _, _ = tree_levels(np.ascontiguousarray(links).view(np.int64),
-                               np.concatenate([roots, twins[L[paired]] // 3]), T)
+    levels, _, _ = tree_levels(links, np.concatenate([roots, twins[L[paired]] // 3]), T)
     nodes = np.concatenate([lv[0] for lv in levels]) if levels else np.zeros(0, np.int64)
     w = triangle_areas_of(points, triangles, nodes)
     bounds = np.cumsum([lv[0].size for lv in levels])
@@ -279,7 +278,7 @@ def subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, r
         return sub
     sub[nodes] = np.concatenate(totals)
     # a paired root: w + ((c1 + c2) + partner), its children in id order (0 for a frontier e1 / e2)
-    child = levels[0][1].reshape(-1, 2)[paired].astype(np.int32)
+    child = levels[0][1].reshape(-1, 2)[paired]
     ids = np.sort(np.column_stack([np.maximum(child, -1), twins[L[paired]] // 3]), axis=1)
     vals = np.where(ids >= 0, sub[np.maximum(ids, 0)], 0.0)
     sub[roots[paired]] = weights[0][paired] + ((vals[:, 0] + vals[:, 1]) + vals[:, 2])
@@ -387,7 +386,7 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
     in the module docs (`"none"` finds tips and cuts nothing). Triangle and
     subtree areas are computed only for the regions that hold tips.
     `found`: `(tips, barrier)` if already known (`find_tips`, `tips_at`);
-    `links` `(T, 4)` and `longest` `(T,)` (`lepp.polygons._trees.tree_links` on this
+    `links` `(T, 2)` and `longest` `(T,)` (`lepp.polygons._trees.tree_links` on this
     `frontier`, `longest_edges`) if already known.
     """
     criterion = Repair.parse(criterion)

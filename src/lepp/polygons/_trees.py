@@ -8,7 +8,7 @@ and its partner `s` across the terminal edge; a root whose `L` is frontier
 (boundary, constrained, or cut by the repair) has no partner. Cutting a link
 makes the child a root.
 
-`tree_links` (a JAX kernel) packs what a walk needs of each triangle into one
+`tree_links` (a JAX kernel) gives every triangle's two child slots in one
 row; `tree_levels` lists the trees level by level from their tops (the depth
 is the longest Lepp, about 20 at 1e6 points), and `subtree_sums` adds a
 weight bottom-up over the levels: subtree areas for the repair, subtree sizes
@@ -33,10 +33,10 @@ def tree_links(triangles: jax.Array, twins: jax.Array, longest: jax.Array, front
     triangle's longest half-edge, see `edge_labels`, so the walk enters
     every child through its `L`).
 
-    **Returns:** `(T, 4)` int32 rows `[x1, v1, x2, v2]` for `e1` and `e2`,
-    where `x` is the child triangle across `e` if `e` is not frontier, else
-    `~e` (negative: the frontier half-edge id), and `v` is the origin vertex
-    of `e`; read as two int64, a row is two `x | v << 32` pairs. Jittable.
+    **Returns:** `(T, 2)` int32 rows `[x1, x2]` for `e1` and `e2`, where `x`
+    is the child triangle across `e` if `e` is not frontier, else `~e`
+    (negative: the frontier half-edge id); read as int64, a row is one
+    `x1 | x2 << 32`. Jittable.
     """
     T = triangles.shape[0]
     t = jnp.arange(T, dtype=jnp.int32)
@@ -48,7 +48,7 @@ def tree_links(triangles: jax.Array, twins: jax.Array, longest: jax.Array, front
         def pick(m):  # column j of every row (selects: cheaper than a gather on XLA:CPU)
             return jnp.where(j == 0, m[:, 0], jnp.where(j == 1, m[:, 1], m[:, 2]))
 
-        cols += [jnp.where(pick(fr3), ~(3 * t + j), pick(tw3) // 3), pick(triangles)]
+        cols.append(jnp.where(pick(fr3), ~(3 * t + j), pick(tw3) // 3))
     return jnp.stack(cols, axis=1).astype(jnp.int32)
 
 
@@ -65,32 +65,32 @@ def cut_links(links: np.ndarray, twins: np.ndarray, longest: np.ndarray, cuts: n
     t = g // 3
     j = (g - 3 * t - longest[t]) % 3
     side = j > 0
-    links[t[side], 2 * (j[side] - 1)] = ~g[side]
+    links[t[side], j[side] - 1] = ~g[side]
 
 
-def tree_levels(pairs: np.ndarray, top: np.ndarray, limit: int):
+def tree_levels(links: np.ndarray, top: np.ndarray, limit: int):
     """Down pass: the trees below the `top` triangles, level by level.
 
-    **Arguments:** `pairs` `(T, 2)` int64, the `tree_links` rows viewed as
-    int64; `top` `(n,)` int64 triangles; `limit`: stop after this many
-    nodes (a cycle of links in corrupt arrays).
+    **Arguments:** `links` `(T, 2)` int32 from `tree_links` (C-contiguous);
+    `top` `(n,)` int64 triangles; `limit`: stop after this many nodes (a
+    cycle of links in corrupt arrays).
 
     **Returns:** `(levels, seen, ok)`: a list of `(nodes, x, link)` per
-    level: `nodes` `(n_d,)` triangles, `x` `(2 n_d,)` int64 their `e1`, `e2`
-    pairs, `link` `(2 n_d,)` bool where `x` is a child; the next level is
-    the children in this order. `seen` nodes in all; `ok` False if `limit`
-    was hit.
+    level: `nodes` `(n_d,)` int64 triangles, `x` `(2 n_d,)` int32 their
+    `e1`, `e2` slots (`tree_links`), `link` `(2 n_d,)` bool where `x` is a
+    child; the next level is the children in this order. `seen` nodes in
+    all; `ok` False if `limit` was hit.
     """
+    rows = np.ascontiguousarray(links, dtype=np.int32).view(np.int64).reshape(-1)  # a row as one int64
     levels = []
     cur = np.asarray(top, dtype=np.int64)
     seen = 0
     while cur.size and seen <= limit:
         seen += cur.size
-        x = pairs.take(cur, axis=0).ravel()
-        child = x.astype(np.int32)  # the low halves
-        link = child >= 0
+        x = rows.take(cur).view(np.int32)  # e1, e2 of every node in turn
+        link = x >= 0
         levels.append((cur, x, link))
-        cur = np.compress(link, child)
+        cur = np.compress(link, x).astype(np.int64)
     return levels, seen, not cur.size
 
 
@@ -113,6 +113,6 @@ def subtree_sums(levels, weights):
         if below is not None:
             np.place(kids, link, below)
         kids = kids.reshape(-1, 2)
-        firsts[d] = kids[:, 0]
+        firsts[d] = kids[:, 0].copy()  # not a view: frees the pairs once summed
         below = totals[d] = w + (kids[:, 0] + kids[:, 1])  # the children first, as a bincount adds them
     return totals, firsts
