@@ -423,3 +423,20 @@ def test_every_polygon_simple_at_1e6_seed_1():
     poly = np.repeat(np.arange(m.num_polygons), np.diff(m.offsets)).astype(np.int64)
     _, counts = np.unique(poly * len(pts) + m.vertices, return_counts=True)
     assert counts.max() == 1
+
+
+@pytest.mark.parametrize("repair", ["max-area", "polylla"])
+def test_mesh_of_points_returns_the_unpadded_triangulation(repair):
+    """`mesh(points)` keeps only its padded copy and hands back a trimmed view: the same
+    triangulation, twins with the unpadded boundary sentinel, as `from_points` gives."""
+    pts = np.random.default_rng(5).random((333, 2))
+    tri = lepp.Triangulation.from_points(pts)
+    assert lepp.triangulation.fine_bucket_size(tri.num_triangles) > tri.num_triangles  # padding happens
+    m, alone = lepp.mesh(pts, repair=repair), lepp.mesh(tri, repair=repair)
+    assert m.triangulation.num_triangles == tri.num_triangles and m.triangulation.num_points == tri.num_points
+    for f in dataclasses.fields(tri):
+        np.testing.assert_array_equal(getattr(m.triangulation, f.name), getattr(tri, f.name), err_msg=f.name)
+    assert (np.asarray(m.triangulation.twins) == 3 * tri.num_triangles).any()
+    for name in ("offsets", "vertices", "half_edges", "polygon_of_triangle", "labels", "frontier"):
+        np.testing.assert_array_equal(getattr(m, name), getattr(alone, name), err_msg=name)
+    assert alone.triangulation is tri

@@ -145,8 +145,12 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     with _timed(times, "triangulate"):  # phase 1
         user_tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
     tri = _padded(user_tri) if pad else user_tri
+    T, V = user_tri.num_triangles, user_tri.num_points
+    if user_tri is not data:  # our own: keep the padded copy only, the result's triangulation is a view of it
+        user_tri = None
     if repair == Repair.POLYLLA:  # the reference's own algorithm (lepp/polygons/_polylla.py)
-        fields = polylla_fields(tri, user_tri.num_triangles, lambda phase: _timed(times, phase))
+        fields = polylla_fields(tri, T, lambda phase: _timed(times, phase))
+        user_tri = tri.trimmed(T, V) if user_tri is None else user_tri
         return PolygonMesh(points=np.asarray(user_tri.points), repair=repair.value, triangulation=user_tri,
                            timings=times, **fields)
     with _timed(times, "labels_regions"):  # phases 2-3, JAX kernels
@@ -156,7 +160,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     with _timed(times, "boundary"):  # phase 4, host: walk every polygon's tree of triangles
         offsets, vertices, half_edges, poly = _walk(st, rr, final, links)
 
-    T = user_tri.num_triangles
+    user_tri = tri.trimmed(T, V) if user_tri is None else user_tri
     P = offsets.size - 1
     tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)
     return PolygonMesh(

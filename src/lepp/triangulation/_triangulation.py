@@ -719,6 +719,20 @@ class Triangulation:
             padded(self.constrained, nh_new, False),
         )
 
+    def trimmed(self, num_triangles: int, num_points: int) -> "Triangulation":
+        """The first `num_triangles` triangles and `num_points` points of a padded triangulation: undoes `pad`.
+
+        Shares the arrays (views), except `twins`, whose boundary sentinel
+        moves back to `3 * num_triangles` (a new `(3 num_triangles,)` array).
+        """
+        nh, nh_pad = 3 * num_triangles, 3 * self.num_triangles
+        if (num_triangles, num_points) == (self.num_triangles, self.num_points):
+            return self
+        tw = np.asarray(self.twins)[:nh]
+        return Triangulation(np.asarray(self.points)[:num_points], np.asarray(self.triangles)[:num_triangles],
+                             np.where(tw == nh_pad, nh, tw).astype(np.int32), np.asarray(self.valid)[:num_triangles],
+                             np.asarray(self.constrained)[:nh])
+
     def with_constraints(self, segments) -> "Triangulation":
         """Mark the edges listed in `segments` (`(S, 2)` vertex pairs) as constrained.
 
