@@ -7,12 +7,15 @@ Usage:
     .venv/bin/python benchmarks/bench_batch.py --meshes [--cases 256x500 1000x100 16x10000] [--repeats 5]
 
 `--meshes` times polygon meshes instead: `lepp.mesh_batch(triangulations)`
-against a loop of `lepp.mesh(triangulation)`, both on warm caches (one call
-of each first), same run, alternating; the items' triangulations are built
-beforehand (not timed). It also meshes a cold sequence of 20 distinct sizes
-(1,000..1,019 points) with `mesh_batch` and counts XLA compilations
-(`jax.monitoring` backend-compile events), against one `lepp.mesh` of a new
-shape.
+against a loop of `lepp.mesh(triangulation)`, same run, alternating; the
+items' triangulations are built beforehand (not timed), and the two results
+are checked equal array for array. `compile` is the first call minus the
+steady median (warm caches: one call of each first), `steady` the median of
+`--repeats` calls, `cpu` their median process CPU time. First, each in a
+fresh process (`--cold SIZES`), one cold `mesh_batch` of 20 distinct sizes
+(1,000..1,019 points, and 500..20,000 geometric): its XLA compilations
+(`jax.monitoring` backend-compile events) and kernel shapes, against one
+`lepp.mesh` of a new shape and the shapes a loop of `lepp.mesh` would run.
 
     # several CPU devices (the batch is sharded over them):
     XLA_FLAGS=--xla_force_host_platform_device_count=2 .venv/bin/python benchmarks/bench_batch.py
@@ -56,6 +59,8 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import subprocess
+import sys
 
 import jax
 import jax.numpy as jnp
@@ -181,51 +186,88 @@ def bench_case(B: int, n: int, repeats: int, dtype, vertex_counts: bool, seed: i
     return rows
 
 
-def bench_meshes(B: int, n: int, repeats: int, seed: int) -> None:
-    """Steady seconds of `mesh_batch` and of a loop of `lepp.mesh` over the same B triangulations."""
-    import statistics
-    import time
+def _same_meshes(a: list, b: list) -> bool:
+    """Every `PolygonMesh` of `a` equal to its twin in `b`: every array (values and dtype) and scalar."""
+    import dataclasses
 
+    skip = ("triangulation", "timings", "polylla_fixes")
+    for x, y in zip(a, b, strict=True):
+        for f in dataclasses.fields(x):
+            u, v = getattr(x, f.name), getattr(y, f.name)
+            if f.name in skip:
+                continue
+            if isinstance(u, np.ndarray):
+                if u.dtype != v.dtype or not np.array_equal(u, v):
+                    return False
+            elif u != v:
+                return False
+    return True
+
+
+def bench_meshes(B: int, n: int, repeats: int, seed: int) -> dict:
+    """`mesh_batch` and a loop of `lepp.mesh` over the same B triangulations: compile, steady median, min, CPU."""
     rng = np.random.default_rng(seed)
     tris = [lepp.Triangulation.from_points(rng.random((n, 2))) for _ in range(B)]
-    batch = lambda: lepp.mesh_batch(tris)  # noqa: E731
-    loop = lambda: [lepp.mesh(t) for t in tris]  # noqa: E731
-    t_first = {}
-    for name, f in (("mesh_batch", batch), ("loop of mesh", loop)):
-        t0 = time.perf_counter()
-        f()
-        t_first[name] = time.perf_counter() - t0
-    times = {"mesh_batch": [], "loop of mesh": []}
-    for _ in range(repeats):  # alternating
-        for name, f in (("mesh_batch", batch), ("loop of mesh", loop)):
-            t0 = time.perf_counter()
-            f()
-            times[name].append(time.perf_counter() - t0)
-    med = {k: statistics.median(v) for k, v in times.items()}
-    print(f"{B} x {n} points: " + ", ".join(f"{k} first {t_first[k]:.3f} s, steady {med[k]:.3f} s "
-                                            f"({1e3 * med[k] / B:.2f} ms/item)" for k in med)
-          + f"; loop / batch = {med['loop of mesh'] / med['mesh_batch']:.1f}x")
+    fs = {"mesh_batch": lambda: lepp.mesh_batch(tris), "loop of mesh": lambda: [lepp.mesh(t) for t in tris]}
+    first, out = {}, {}
+    for name, f in fs.items():
+        first[name], _, out[name] = once(f)
+    if not _same_meshes(out["mesh_batch"], out["loop of mesh"]):
+        raise SystemExit(f"{B} x {n}: mesh_batch differs from the loop of lepp.mesh")
+    runs = {name: [] for name in fs}
+    for _ in range(repeats):  # alternating, so both see the same machine state
+        for name, f in fs.items():
+            runs[name].append(once(f)[:2])
+    print(f"{B} x {n} points (meshes equal array for array):")
+    rows = {}
+    for name, r in runs.items():
+        wall = statistics.median(w for w, _ in r)
+        rows[name] = wall
+        print(f"  {name:<13s} compile {max(first[name] - wall, 0.0):6.3f} s  steady {wall:6.3f} s "
+              f"({1e3 * wall / B:6.2f} ms/item)  min {min(w for w, _ in r):6.3f} s  "
+              f"cpu {statistics.median(c for _, c in r):6.3f} s")
+    print(f"  loop / mesh_batch = {rows['loop of mesh'] / rows['mesh_batch']:.1f}x", flush=True)
+    return rows
 
 
-def compile_count(seed: int) -> None:
-    """XLA compilations of `mesh_batch` over 20 distinct sizes, against one `lepp.mesh` of a new shape."""
-    import time
+COLD = {"1000..1019": lambda: range(1000, 1020),
+        "500..20000": lambda: np.unique(np.geomspace(500, 20000, 20).astype(int))}  # 20 sizes, geometric
+
+
+def compile_count(sequence: str, seed: int) -> None:
+    """XLA compilations of one `mesh_batch` of the sizes `COLD[sequence]`, run first in a fresh process.
+
+    Also the kernel shapes it ran (its unions' padded shapes), the shapes a
+    loop of `lepp.mesh` would run (the items' own padded shapes), and the
+    compilations of one `lepp.mesh` of a shape new to the process.
+    """
+    from lepp.batch import mesh_unions
+    from lepp.triangulation import fine_bucket_size
 
     events = []
     jax.monitoring.register_event_duration_secs_listener(
         lambda name, *a, **k: events.append(name) if name == "/jax/core/compile/backend_compile_duration" else None)
     rng = np.random.default_rng(seed)
-    one = lepp.Triangulation.from_points(rng.random((3001, 2)))
+    sizes = COLD[sequence]()
+    tris = [lepp.Triangulation.from_points(rng.random((int(n), 2))) for n in sizes]
     n0 = len(events)
-    lepp.mesh(one)
+    wall = once(lambda: lepp.mesh_batch(tris))[0]
+    batched = len(events) - n0
+
+    def shape(t):
+        return fine_bucket_size(t.num_triangles), fine_bucket_size(t.num_points)
+
+    ran = {shape(u.mesh.triangulation) for u in mesh_unions(tris)}
+    singles = {shape(t) for t in tris}
+    new = lepp.Triangulation.from_points(rng.random((3001, 2)))
+    assert shape(new) not in ran
+    n0 = len(events)
+    lepp.mesh(new)
     per_shape = len(events) - n0
-    tris = [lepp.Triangulation.from_points(rng.random((n, 2))) for n in range(1000, 1020)]
-    n0 = len(events)
-    t0 = time.perf_counter()
-    lepp.mesh_batch(tris)
-    print(f"cold mesh_batch of 20 sizes (1000..1019 points): {len(events) - n0} XLA compilations in "
-          f"{time.perf_counter() - t0:.2f} s; one lepp.mesh of a new shape: {per_shape} "
-          f"({(len(events) - n0) / max(per_shape, 1):.1f} shapes' worth)")
+    print(f"cold mesh_batch of {len(tris)} sizes ({sequence} points): {batched} XLA compilations in {wall:.2f} s, "
+          f"{len(ran)} kernel shape(s) {sorted(ran)}; a loop of lepp.mesh would run {len(singles)} shape(s); "
+          f"one lepp.mesh of a new shape: {per_shape} compilations ({batched / max(per_shape, 1):.1f} shapes' worth)",
+          flush=True)
 
 
 def main() -> None:
@@ -236,14 +278,20 @@ def main() -> None:
     ap.add_argument("--dtype", default="float32", choices=["float32", "float64"])
     ap.add_argument("--no-vertex-counts", action="store_true")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cold", choices=sorted(COLD), help="only count the compilations of one cold mesh_batch "
+                    "of these sizes (what --meshes runs first, each in a fresh process)")
     args = ap.parse_args()
     if args.repeats < 5:
         ap.error("--repeats must be >= 5")
     if args.dtype == "float64":
         jax.config.update("jax_enable_x64", True)
+    if args.cold:
+        compile_count(args.cold, args.seed)
+        return
     print(f"jax {jax.__version__}, devices {jax.devices()}")
     if args.meshes:
-        compile_count(args.seed)
+        for sequence in COLD:  # each in a fresh process: nothing compiled before it
+            subprocess.run([sys.executable, __file__, "--cold", sequence, "--seed", str(args.seed)], check=True)
         for case in args.cases or ["256x500", "1000x100", "16x10000"]:
             B, n = (int(float(x)) for x in case.lower().split("x"))
             bench_meshes(B, n, args.repeats, args.seed)
