@@ -109,8 +109,9 @@ def test_repair_and_triangulator(tmp_path, capsys, points, repair):
 def test_verbose_phase_log(tmp_path, capsys):
     rc, out, err = run(["mesh", "--random", N, "-o", tmp_path / "v.off", "-v"], capsys)
     assert rc == 0
-    assert "lepp: meshing..." in err and "lepp: writing v.off..." in err and " s\n" in err
-    assert "labels_regions" in err
+    for phase in ("triangulating", "meshing (labels_regions)", "meshing (repair)", "meshing (boundary)", "writing v.off"):
+        assert f"lepp: {phase}... " in err, phase
+    assert " s\n" in err
 
 
 # -- errors: one line, exit status 2, no output ----------------------------------------

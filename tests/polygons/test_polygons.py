@@ -12,6 +12,7 @@ the regions and their walks; walks equal a geometric (angle-sorted) walk; the
 structured-grid oracle; a barrier-edge tip at the very start of a walk.
 """
 
+import contextlib
 import dataclasses
 import functools
 import zlib
@@ -440,3 +441,22 @@ def test_mesh_of_points_returns_the_unpadded_triangulation(repair):
     for name in ("offsets", "vertices", "half_edges", "polygon_of_triangle", "labels", "frontier"):
         np.testing.assert_array_equal(getattr(m, name), getattr(alone, name), err_msg=name)
     assert alone.triangulation is tri
+
+
+def test_progress_hook_wraps_every_phase_in_order():
+    seen = []
+
+    @contextlib.contextmanager
+    def progress(phase):
+        seen.append(("enter", phase))
+        yield
+        seen.append(("exit", phase))
+
+    pts = np.random.default_rng(6).random((200, 2))
+    m = lepp.mesh(pts, progress=progress)
+    phases = ["triangulate", "labels_regions", "repair", "boundary"]
+    assert seen == [(e, p) for p in phases for e in ("enter", "exit")]
+    assert list(m.timings) == phases and all(v >= 0 for v in m.timings.values())
+    seen.clear()
+    lepp.mesh(m.triangulation, progress=progress)  # a triangulation is not triangulated again
+    assert [p for e, p in seen if e == "enter"] == phases[1:]

@@ -374,21 +374,16 @@ def _num_points(data) -> int:
 def _mesh_and_write(args: argparse.Namespace, ui: UI, data, source: dict) -> int:
     from ..io import mesh_stats, off_file_chunks, stats_json, write_mesh
     from ..polygons import mesh
-    from ..triangulation import Triangulation
 
-    if not isinstance(data, Triangulation):
-        with ui.phase("triangulating"):
-            data = Triangulation.from_points(data, method=args.triangulator)
-    with ui.phase("meshing"):
-        m = mesh(data, repair=args.repair)
-    for k, v in m.timings.items():
-        if k != "triangulate":
-            ui.log(f"  {k:<15} {v:.3f} s")
+    def progress(phase: str):  # points go to mesh() as they are: it keeps one copy of their triangulation
+        return ui.phase("triangulating" if phase == "triangulate" else f"meshing ({phase})")
+
+    m = mesh(data, repair=args.repair, triangulator=args.triangulator, progress=progress)
     seconds = {"startup": ui.times.get("startup", 0.0)}
     seconds["read"] = sum(v for k, v in ui.times.items() if k.startswith(("reading", "generating")))
     seconds.update(m.timings)
     seconds["triangulate"] = ui.times.get("triangulating", 0.0)
-    seconds["mesh"] = ui.times["meshing"]  # labels_regions + repair + boundary
+    seconds["mesh"] = sum(v for k, v in ui.times.items() if k.startswith("meshing"))  # labels_regions + repair + boundary
     with stage_outputs() as stage:
         with ui.phase("writing " + os.path.basename(args.output)):
             if args.mesh_format == "off" and args.cells == "polygon":

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import time
 
 import jax
@@ -121,7 +122,8 @@ def _frontier(labels, valid):
     return is_frontier(labels) & per_half_edge(valid)
 
 
-def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle", pad: bool = True) -> PolygonMesh:
+def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle", pad: bool = True,
+         progress=None) -> PolygonMesh:
     """Polygon mesh of terminal-edge regions, repaired into simple polygons.
 
     **Arguments:**
@@ -136,28 +138,40 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
       25 % larger), so that inputs of similar sizes share compiled kernels
       (each new shape costs seconds of compilation). The result is trimmed
       back: it does not depend on `pad`.
+    - `progress`: None, or a callable that takes a phase name and returns a
+      context manager, entered around that phase (to show progress or time
+      it): `"triangulate"` (point input only), `"labels_regions"`,
+      `"repair"`, `"boundary"` (other names for `"polylla"`). The phases'
+      seconds are in `PolygonMesh.timings` either way.
+
+    Points are best given as points: `mesh` then keeps a single (padded)
+    copy of the triangulation it makes.
 
     **Returns:** a `PolygonMesh`. Not jittable (it runs jitted stages and a
     host repair step).
     """
     repair = Repair.parse(repair)
     times = {}
-    with _timed(times, "triangulate"):  # phase 1
-        user_tri = data if isinstance(data, Triangulation) else Triangulation.from_points(data, method=triangulator)
+    timed = functools.partial(_timed, times, progress)
+    if isinstance(data, Triangulation):
+        user_tri, times["triangulate"] = data, 0.0
+    else:
+        with timed("triangulate"):  # phase 1
+            user_tri = Triangulation.from_points(data, method=triangulator)
     tri = _padded(user_tri) if pad else user_tri
     T, V = user_tri.num_triangles, user_tri.num_points
     if user_tri is not data:  # our own: keep the padded copy only, the result's triangulation is a view of it
         user_tri = None
     if repair == Repair.POLYLLA:  # the reference's own algorithm (lepp/polygons/_polylla.py)
-        fields = polylla_fields(tri, T, lambda phase: _timed(times, phase))
+        fields = polylla_fields(tri, T, timed)
         user_tri = tri.trimmed(T, V) if user_tri is None else user_tri
         return PolygonMesh(points=np.asarray(user_tri.points), repair=repair.value, triangulation=user_tri,
                            timings=times, **fields)
-    with _timed(times, "labels_regions"):  # phases 2-3, JAX kernels
+    with timed("labels_regions"):  # phases 2-3, JAX kernels
         st = _label_and_group(tri)
-    with _timed(times, "repair"):  # phase 5, host: cut the regions at their barrier-edge tips
+    with timed("repair"):  # phase 5, host: cut the regions at their barrier-edge tips
         rr, final, links = _repair(st, repair)
-    with _timed(times, "boundary"):  # phase 4, host: walk every polygon's tree of triangles
+    with timed("boundary"):  # phase 4, host: walk every polygon's tree of triangles
         offsets, vertices, half_edges, poly = _walk(st, rr, final, links)
 
     user_tri = tri.trimmed(T, V) if user_tri is None else user_tri
@@ -182,10 +196,11 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
 
 @contextlib.contextmanager
-def _timed(times: dict, phase: str):
-    t0 = time.perf_counter()
-    yield
-    times[phase] = time.perf_counter() - t0
+def _timed(times: dict, progress, phase: str):
+    with contextlib.nullcontext() if progress is None else progress(phase):
+        t0 = time.perf_counter()
+        yield
+        times[phase] = time.perf_counter() - t0
 
 
 def _padded(tri: Triangulation) -> Triangulation:
