@@ -122,6 +122,12 @@ def _error_cases(d):
     (d / "nan.txt").write_text("0 0\n1 0\n# a comment\n\n0.5 nan\n0 1\n")
     (d / "nan.node").write_text("4 2 0 0\n1 0 0\n2 1 0\n3 NaN 1\n4 0 1\n")
     (d / "holes.foo").write_text("0 0\n")
+    (d / "word.txt").write_text("0 0\n1 0\n# a comment\n\n0 abc\n")
+    (d / "word.csv").write_text("x,y\n0,0\n1,0\n0,1e\n")
+    (d / "word.node").write_text("3 2 0 0\n1 0 0\n2 1 0\n3 0 zz\n")
+    (d / "word.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 y\n")
+    (d / "z.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0.5\n0 1 0\n3 0 1 2\n")
+    (d / "word.poly").write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 q\n4 0 1\n4 0\n1 1 2\n2 2 3\n3 3 4\n4 4 1\n0\n")
     (d / "folder.npy").mkdir()
     m = lepp.mesh(np.random.default_rng(0).random((40, 2)))
     lepp.write_off(d / "poly.off", m)
@@ -137,6 +143,14 @@ def _error_cases(d):
         "garbage .vtk": (["mesh", "garbage.vtk"], "garbage.vtk: not a readable .vtk file (meshio as vtk: Illegal VTK header)"),
         "NaN in text": (["mesh", "nan.txt"], "nan.txt: line 5: non-finite coordinate (NaN or inf)"),
         "NaN in .node": (["mesh", "nan.node"], "nan.node: line 4: vertex 3 has a non-finite coordinate (NaN or inf)"),
+        "word in text": (["mesh", "word.txt"], "word.txt: line 5: not a number: 'abc'"),
+        "word in .csv": (["mesh", "word.csv"], "word.csv: line 4: not a number: '1e'"),
+        "word in .node": (["mesh", "word.node"], "word.node: line 4: not a number: 'zz'"),
+        "word in .off faces": (["mesh", "word.off"], "word.off: line 6: not a number: 'y'"),
+        "z in .off": (["mesh", "z.off"], "z.off: line 4: z = 0.5; lepp reads planar meshes only "
+                      "(read_off(path, dim=3) keeps z)"),
+        "word in .poly": (["mesh", "word.poly"], "word.poly: line 4: not a number: 'q'"),
+        "missing .poly": (["mesh", "missing.poly"], "missing.poly: No such file or directory"),
         "missing file": (["mesh", "missing.npy"], "missing.npy: No such file or directory"),
         "folder": (["mesh", "folder.npy"], "folder.npy: Is a directory"),
         "polygon .off to mesh": (["mesh", "poly.off"], f"poly.off: holds a polygon mesh (face {k + 1} of {len(sizes)} "

@@ -117,7 +117,8 @@ def test_read_off_variants(tmp_path):
     q = tmp_path / "z.off"
     q.write_text("OFF\n3 1 0\n0 0 1\n1 0 2\n0 1 3\n3 0 1 2\n")
     assert lepp.read_off(q, dim=3)[0][:, 2].tolist() == [1, 2, 3]
-    with pytest.raises(ValueError, match="non-zero z"):
+    with pytest.raises(ValueError, match=r"z.off: line 3: z = 1.0; lepp reads planar meshes only \(read_off\(path, "
+                                         r"dim=3\) keeps z\)$"):
         lepp.read_off(q)
     e = tmp_path / "e.off"
     e.write_text("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n")
@@ -132,9 +133,11 @@ def test_read_off_variants(tmp_path):
     ("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "vertex needs 3 coordinates"),
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n", "non-empty lines follow"),
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n", "non-empty lines follow"),
-    ("OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n", "not a number"),
+    ("OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n", "bad.off: line 4: not a number: 'x'$"),
+    ("# c\nOFF 3 1 0\n\n0 0 0 # a\n1 0 0\n\n0 1 0\n3 0 1 2\n3 a 1 2\n", "non-empty lines follow"),
+    ("# c\nOFF 3 2 0\n\n0 0 0 # a\n1 0 0\n\n0 1 0\n3 0 1 2\n# d\n3 a 1 2\n", "bad.off: line 10: not a number: 'a'$"),
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "line 6: polygon of 4 vertices lists 3"),
-    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "out of range"),
+    ("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n", r"bad.off: line 7: polygon vertex index out of range 0..2$"),
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n", "integers"),
 ])
 def test_read_off_errors(tmp_path, text, match):
@@ -145,8 +148,10 @@ def test_read_off_errors(tmp_path, text, match):
 
 
 def test_read_off_missing(tmp_path):
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(FileNotFoundError):  # as `open` raises it
         lepp.read_off(tmp_path / "nope.off")
+    with pytest.raises(IsADirectoryError):
+        lepp.read_off(tmp_path)
 
 
 def test_write_off_invalid_leaves_nothing(tmp_path):

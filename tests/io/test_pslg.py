@@ -174,16 +174,20 @@ def test_read_poly_formats(tmp_path):
     assert np.asarray(d.triangulation.triangles).shape[0] >= 16  # regional area 0.25 on an area-4 square
     for bad, msg in [
         ("4 3 0 0\n", "dimension"),
-        ("3 2 0 0\n1 0 0\n2 1 0\n", "expected 3 vertices"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n", "bad.poly: after line 3: expected 3 vertices, found 2 lines$"),
         ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n1 0\n1 1 9\n0\n", "vertices not in the .node|out of range"),
-        ("3 2 0 0\n1 0 0\n2 1 0\n3 0 x\n0 0\n", "non-numeric"),
-        ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n0 0\n0\n0\n5 5\n", "trailing"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n# c\n\n3 0 x\n0 0\n", "bad.poly: line 6: not a number: 'x'$"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\nfour 0\n", "bad.poly: line 5: not a number: 'four'$"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n3 0\n", "bad.poly: line 4: 2 fields, but vertices need at least 3$"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n0 0\n0\n0\n5 5\n", "bad.poly: line 8: 1 unexpected trailing lines$"),
     ]:
         (tmp_path / "bad.poly").write_text(bad)
         with pytest.raises(ValueError, match=msg):
             lepp.read_poly(tmp_path / "bad.poly")
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(FileNotFoundError):  # as `open` raises it
         lepp.read_poly(tmp_path / "missing.poly")
+    with pytest.raises(IsADirectoryError):
+        lepp.triangulate_pslg(tmp_path)
     (tmp_path / "empty.poly").write_text("0 2 0 0\n0 0\n")
     with pytest.raises(ValueError, match="no .* vertices|lists no vertices"):
         lepp.read_poly(tmp_path / "empty.poly")

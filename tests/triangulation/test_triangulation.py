@@ -434,12 +434,11 @@ def test_malformed_files(tmp_path):
         return p
 
     cases = [
-        (tmp_path / "missing.node", None, "cannot read"),
         (bad("empty.node", "# nothing here\n"), None, "missing header"),
         (bad("dim.node", "3 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n"), None, "dimension must be 2"),
         (bad("short.node", "4 2 0 0\n0 0 0\n1 1 0\n2 0 1\n"), None, "header announces 4 vertices"),
         (bad("long.node", "3 2 0 0\n0 0 0\n1 1 0\n2 0 1\n3 1 1\n"), None, "trailing"),
-        (bad("word.node", "3 2 0 0\n0 0 0\n1 one 0\n2 0 1\n"), None, "not a number: 'one'"),
+        (bad("word.node", "3 2 0 0\n# c\n0 0 0\n1 one 0\n2 0 1\n"), None, "word.node: line 4: not a number: 'one'$"),
         (node, bad("bad.ele", "1 3 0\n0 0 1 99\n"), "out of range"),
         (node, bad("quad.ele", "1 4 0\n0 0 1 2 3\n"), "nodes per triangle"),
         (node, bad("noheader.ele", "# only a comment\n"), "missing header"),
@@ -453,8 +452,10 @@ def test_malformed_files(tmp_path):
     neigh = bad("bad.neigh", "2 3\n0 1 -1 -1\n1 0 -1 -1\n")
     with pytest.raises(ValueError, match="expected 8 triangles"):
         lepp.Triangulation.from_triangle_files(node, ele, neigh)
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(FileNotFoundError):  # as `open` raises it
         lepp.Triangulation.from_triangle_files(node, tmp_path / "nope.ele")
+    with pytest.raises(FileNotFoundError):
+        lepp.Triangulation.from_triangle_files(tmp_path / "missing.node")
 
 
 def test_node_ids_need_not_be_contiguous(tmp_path):

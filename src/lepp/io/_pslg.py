@@ -157,46 +157,72 @@ class PSLG:
 # -- .poly files -------------------------------------------------------------------
 
 
-def _lines(path: str) -> list[list[str]]:
-    try:
-        with open(path, encoding="ascii", errors="replace") as f:
-            text = f.read()
-    except OSError as e:
-        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
-    return [ln.split() for ln in COMMENT.sub("", text).splitlines() if ln.strip()]
+class _Line(list):
+    """The fields of one non-empty line of a `.poly` file, with its 1-based line number `no`."""
+
+    __slots__ = ("no",)
+
+
+def _lines(path: str) -> list[_Line]:
+    with open(path, encoding="ascii", errors="replace") as f:  # FileNotFoundError... as `open` raises them
+        text = f.read()
+    lines = []
+    for no, ln in enumerate(COMMENT.sub("", text).splitlines(), start=1):
+        if ln.strip():
+            lines.append(_Line(ln.split()))
+            lines[-1].no = no
+    return lines
+
+
+def _where(path, lines, i) -> str:
+    """`path: line N` for `lines[i]`, or `path: after line N` (the last line) when the file ends before it."""
+    return f"{path}: line {lines[i].no}" if i < len(lines) else f"{path}: after line {lines[-1].no if lines else 0}"
+
+
+def _not_a_number(path, row: _Line, cols: int) -> ValueError:
+    """The error for the first of `row`'s `cols` fields that `float` refuses (one of them does)."""
+    for token in row[:cols]:
+        try:
+            float(token)
+        except ValueError:
+            return ValueError(f"{path}: line {row.no}: not a number: {token!r}")
+    return ValueError(f"{path}: line {row.no}: not a number")
 
 
 def _rows(path, lines, start, count, min_cols, cols, what) -> np.ndarray:
     """`count` lines from `start` as a float table of `cols` columns (missing trailing fields: 0)."""
     rows = lines[start : start + count]
     if len(rows) < count:
-        raise ValueError(f"{path}: expected {count} {what}, found {len(rows)} lines")
+        raise ValueError(f"{_where(path, lines, len(lines))}: expected {count} {what}, found {len(rows)} lines")
     lens = np.fromiter((len(r) for r in rows), dtype=np.int64, count=count)
     if count and lens.min() < min_cols:
         i = int(np.argmin(lens))
-        raise ValueError(f"{path}: {what} line {i + 1} has {lens[i]} fields, needs at least {min_cols}")
+        raise ValueError(f"{path}: line {rows[i].no}: {lens[i]} fields, but {what} need at least {min_cols}")
     try:
         if count and (lens == cols).all():
             return np.array([t for r in rows for t in r], dtype=np.float64).reshape(count, cols)
-        out = np.zeros((count, cols))
-        for i, r in enumerate(rows):
-            vals = [float(t) for t in r[:cols]]
-            out[i, : len(vals)] = vals
-        return out
     except ValueError:
-        raise ValueError(f"{path}: non-numeric field among the {what}") from None
+        pass  # find the field below
+    out = np.zeros((count, cols))
+    for i, r in enumerate(rows):
+        try:
+            vals = [float(t) for t in r[:cols]]
+        except ValueError:
+            raise _not_a_number(path, r, cols) from None
+        out[i, : len(vals)] = vals
+    return out
 
 
 def _header(path, lines, i, n, what) -> list[int]:
     if i >= len(lines) or len(lines[i]) < n:
-        raise ValueError(f"{path}: missing {what} header line")
+        raise ValueError(f"{_where(path, lines, i)}: missing {what} header line")
     try:
         vals = [float(t) for t in lines[i][:n]]
     except ValueError:
-        raise ValueError(f"{path}: bad {what} header {lines[i]!r}") from None
+        raise _not_a_number(path, lines[i], n) from None
     bad = next((v for v in vals if not v.is_integer()), None)
     if bad is not None:
-        raise ValueError(f"{path}: {what} header values must be integers, got {bad!r}")
+        raise ValueError(f"{path}: line {lines[i].no}: {what} header values must be integers, got {bad!r}")
     return [int(v) for v in vals]
 
 
@@ -253,7 +279,7 @@ def read_poly(path) -> PSLG:
         tab[short, 4] = tab[short, 3]
         regions = tab[:, 1:5]
     if i < len(lines):
-        raise ValueError(f"{path}: {len(lines) - i} unexpected trailing lines")
+        raise ValueError(f"{path}: line {lines[i].no}: {len(lines) - i} unexpected trailing lines")
     return PSLG.from_arrays(verts, segs, holes, regions, vmark, smk)
 
 

@@ -383,8 +383,9 @@ def _token(raw: bytes, pos) -> bytes:
     return raw[int(pos) : int(pos) + 64].split()[0]
 
 
-def _parse(raw: bytes, path: str, count: int, integer: bool, what: str) -> np.ndarray:
-    vals = parse_numbers(raw, path, integer=integer)
+def _parse(raw: bytes, path: str, count: int, integer: bool, what: str, first_line: int = 1) -> np.ndarray:
+    """The `count` numbers of `raw` (`first_line`: the file's 1-based line of `raw`'s first byte, for messages)."""
+    vals = parse_numbers(raw, path, integer=integer, first_line=first_line)
     if integer and vals.dtype != np.int64:
         bad = vals[vals != np.round(vals)]
         raise ValueError(f"{path}: {what} must be integers, got {bad[0] if bad.size else vals[0]!r}")
@@ -430,18 +431,21 @@ def read_off(path, dim: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         raise ValueError(f"{path}: line {body[i] + 1}: a vertex needs 3 coordinates, got {per_vertex[i]}")
     first_face = 4 + 3 * V
     end_v = tokpos[first_face] if F else len(raw)
-    pts = _parse(raw[tokpos[4] : end_v] if V else b"", path, 3 * V, False, "vertex coordinates").reshape(V, 3)
+    pts = _parse(raw[tokpos[4] : end_v] if V else b"", path, 3 * V, False, "vertex coordinates",
+                 body[0] + 1 if V else 1).reshape(V, 3)
     if not np.isfinite(pts).all():
         i = int(np.flatnonzero(~np.isfinite(pts).all(axis=1))[0])
         raise ValueError(f"{path}: line {body[i] + 1}: non-finite vertex coordinate (NaN or inf)")
     if dim == 2:
         if (pts[:, 2] != 0).any():
-            raise ValueError(f"{path}: vertices have non-zero z; read with dim=3")
+            i = int(np.flatnonzero(pts[:, 2] != 0)[0])
+            raise ValueError(f"{path}: line {body[i] + 1}: z = {float(pts[i, 2])!r}; lepp reads planar meshes only "
+                             "(read_off(path, dim=3) keeps z)")
         pts = np.ascontiguousarray(pts[:, :2])
     if F == 0:
         return pts, np.zeros(1, np.int64), np.zeros(0, np.int32)
     per_face = counts[body[V:]]
-    vals = _parse(raw[end_v:], path, int(per_face.sum()), True, "polygon lines")
+    vals = _parse(raw[end_v:], path, int(per_face.sum()), True, "polygon lines", body[V] + 1)
     first = np.cumsum(per_face) - per_face
     k = vals[first]
     wrong = (k != per_face - 1) | (k < 3)
@@ -453,7 +457,8 @@ def read_off(path, dim: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     is_vertex[first] = False
     verts = vals[is_vertex]
     if verts.size and (verts.min() < 0 or verts.max() >= V):
-        raise ValueError(f"{path}: polygon vertex index out of range 0..{V - 1}")
+        i = int(np.searchsorted(np.cumsum(k), np.flatnonzero((verts < 0) | (verts >= V))[0], side="right"))
+        raise ValueError(f"{path}: line {body[V + i] + 1}: polygon vertex index out of range 0..{V - 1}")
     offsets = np.concatenate([[0], np.cumsum(k)]).astype(np.int64)
     return pts, offsets, verts.astype(np.int32)
 

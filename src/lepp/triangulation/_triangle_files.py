@@ -26,16 +26,19 @@ def read_numbers(path: str, integer: bool = False) -> np.ndarray:
 
 
 def read_bytes(path) -> bytes:
-    """The whole file, raw; `ValueError("cannot read PATH: reason")` where `open` or `read` fails."""
-    try:
-        with open(path, "rb") as f:
-            return f.read()
-    except OSError as e:
-        raise ValueError(f"cannot read {path}: {e.strerror or e}") from None
+    """The whole file, raw; where `open` or `read` fails, what they raise (`FileNotFoundError`,
+    `IsADirectoryError`, `PermissionError`...)."""
+    with open(path, "rb") as f:
+        return f.read()
 
 
-def parse_numbers(raw: bytes, path: str, integer: bool = False) -> np.ndarray:
-    """Parse the whitespace-separated numbers of `raw` (bytes; `#` comments allowed)."""
+def parse_numbers(raw: bytes, path: str, integer: bool = False, first_line: int = 1) -> np.ndarray:
+    """Parse the whitespace-separated numbers of `raw` (bytes; `#` comments allowed).
+
+    A token that is not a number is a `ValueError` naming `path` and its
+    1-based line, counted from `first_line` (the file's line of `raw`'s
+    first byte, for a slice of a file).
+    """
     if b"#" in raw:
         raw = COMMENT.sub(b"", raw)
     if not raw or raw.isspace():  # (isspace stops at the first other byte; strip would copy)
@@ -47,11 +50,12 @@ def parse_numbers(raw: bytes, path: str, integer: bool = False) -> np.ndarray:
                 return np.fromstring(raw, dtype=dtype, sep=" ")
         except (ValueError, DeprecationWarning):
             pass
-    tokens = raw.decode("ascii", errors="replace").split()
-    bad = next((t for t in tokens if not _is_number(t)), None)
-    if bad is None:  # np.fromstring refuses something float() accepts
-        return np.array(tokens, dtype=np.float64)
-    raise ValueError(f"{path}: not a number: {bad!r}")
+    for token in re.finditer(rb"\S+", raw):  # (comments removed above keep their newlines: lines still count)
+        if not _is_number(token.group()):
+            line = first_line + raw.count(b"\n", 0, token.start())
+            bad = token.group().decode("ascii", errors="replace")
+            raise ValueError(f"{path}: line {line}: not a number: {bad!r}")
+    return np.array(raw.split(), dtype=np.float64)  # np.fromstring refuses something float() accepts
 
 
 def line_of_number(path: str, k: int) -> int:
@@ -66,7 +70,7 @@ def line_of_number(path: str, k: int) -> int:
     return int(np.count_nonzero(a[:pos] == 10)) + 1
 
 
-def _is_number(tok: str) -> bool:
+def _is_number(tok: bytes) -> bool:
     try:
         float(tok)
         return True
