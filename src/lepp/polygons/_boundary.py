@@ -61,13 +61,17 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     offsets = np.zeros(roots.size + 1, np.int64)
     np.cumsum(np.concatenate([up[0] for up in ups]), out=offsets[1:])
     half_edges = np.empty(int(offsets[-1]), np.int32)
-    vertices = np.empty_like(half_edges)
     poly_of = np.full(T, T, np.int32)
     firsts = np.cumsum([0] + [b.size for b in batches])
-    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, half_edges, vertices, poly_of)
+    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, half_edges, poly_of)
                   for up, f in zip(ups, firsts)])
     seen = sum(up[-2] for up in ups)
     ok = all(up[-1] for up in ups) and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
+    del ups  # the levels, before the vertices are allocated
+    vertices = np.empty_like(half_edges)
+    origin = triangles.reshape(-1)
+    for b in blocks(half_edges.size):  # the origin of every half-edge (blocks: no intp copy of the ids)
+        np.take(origin, half_edges[b], out=vertices[b])
     return offsets, vertices, half_edges, poly_of, ok
 
 
@@ -86,9 +90,9 @@ def _tree_sizes(links, roots, longest, twins, frontier, limit):
     return k, L, own, paired, levels, firsts, size0, seen, ok
 
 
-def _tree_slots(up, offsets, first, triangles, half_edges, vertices, poly_of) -> None:
+def _tree_slots(up, offsets, first, triangles, half_edges, poly_of) -> None:
     """Down pass of `tree_walk` for the batch `_tree_sizes` measured, its polygons numbered from
-    `first`: writes their slots of `half_edges`, `vertices` and `poly_of`."""
+    `first`: writes their slots of `half_edges` and `poly_of`."""
     k, L, own, paired, levels, firsts, size0, _, _ = up
     P = k.size
     start = offsets[first : first + P]
@@ -106,7 +110,3 @@ def _tree_slots(up, offsets, first, triangles, half_edges, vertices, poly_of) ->
         edge = ~link
         half_edges[np.compress(edge, slots) & low] = ~np.compress(edge, x)
         sp = np.compress(link, slots)
-    origin = triangles.reshape(-1)
-    for b in blocks(int(offsets[first + P] - offsets[first])):  # the origin of every half-edge
-        s = slice(offsets[first] + b.start, offsets[first] + b.stop)
-        np.take(origin, half_edges[s], out=vertices[s])

@@ -221,9 +221,9 @@ class _Stage:
     longest: np.ndarray  # (T,) int32, decided exactly (lepp.analysis.longest_edges_exact)
     labels: np.ndarray  # (3T,) int8
     region: np.ndarray  # (T,) int32
-    parent: np.ndarray  # (T,) int32, region trees (`region_parents`)
+    parent: np.ndarray | None  # (T,) int32, region trees (`region_parents`); None after the repair
     num_regions: int
-    frontier: np.ndarray  # (3T,) bool, region borders
+    frontier: np.ndarray | None  # (3T,) bool, region borders; None after the repair
     barriers: np.ndarray  # (B,) int64, barrier half-edges (`repair_candidates`)
     device: dict  # the same as JAX arrays: tris, twins, longest, frontier, code
 
@@ -269,6 +269,7 @@ def _repair(st: _Stage, repair: Repair):
         del runs_j
         rr = separate_remaining(rr, st.barriers, pinches, points, st.tris, st.twins, final, st.region)
     st.device.clear()  # the walk reads the host arrays only: free the device copies before it
+    st.parent = st.frontier = None  # and what only the repair reads (`final` is the walk's frontier)
     return rr, final, links
 
 
