@@ -344,6 +344,18 @@ def test_max_area_reaches_triangle_in_fixed_point():
     assert d.triangulation.num_triangles >= 1 / 5e-5 and areas.max() <= 5e-5 * (1 + 1e-9)
 
 
+def test_closed_stdout_stops_quietly_with_the_outputs_written(tmp_path):
+    """`lepp mesh --random 50 -o m.off | true`: said 'lepp: error: [Errno 32] Broken pipe', exit 2; now no line,
+    exit 141 (128 + SIGPIPE, what a shell reports), and the mesh is written (outputs are committed before the summary)."""
+    p = subprocess.Popen([sys.executable, "-m", "lepp", "mesh", "--random", "50", "-o", tmp_path / "m.off"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "LEPP_NO_COMPILE_CACHE": "1"})
+    p.stdout.close()  # the reader is gone before lepp prints its summary
+    err = p.stderr.read()
+    assert (p.wait(), err) == (141, b"")
+    assert lepp.read_off(tmp_path / "m.off")[1].size == lepp.mesh(np.random.default_rng(0).random((50, 2))).num_polygons + 1
+    assert os.listdir(tmp_path) == ["m.off"]
+
+
 def test_program_exit_status_of_an_internal_error(tmp_path):
     """The real program (main() without argv ends the process with os._exit): status 1, one line."""
     code = ("import sys, lepp.polygons\n"

@@ -67,6 +67,7 @@ __all__ = ["main", "command", "COMMANDS", "CLIError", "UI", "add_input_arguments
 
 EXIT_INPUT = 2  # unreadable or invalid input, bad usage
 EXIT_BUG = 1  # an internal error
+EXIT_PIPE = 141  # stdout closed by its reader (`lepp quality m.off | head`): 128 + SIGPIPE, as a shell reports it
 
 
 @dataclasses.dataclass(frozen=True)
@@ -515,6 +516,13 @@ def _run(argv: list[str] | None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("lepp: interrupted\n")
         return 130
+    except BrokenPipeError:  # (outputs are regular files: check_outputs) the reader of stdout stopped reading
+        with contextlib.suppress(OSError, ValueError):  # what is still buffered for it goes nowhere
+            fd = sys.stdout.fileno()
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, fd)
+            os.close(null)
+        return EXIT_PIPE
     except (Exception, SystemExit) as e:  # SystemExit: a dependency's sys.exit
         status, line = _error_line(e, args)
         if status == EXIT_BUG and args.verbose:
