@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 import lepp
-from lepp.polygons import cut_links, tree_walk
+from lepp.polygons import tree_walk
 from lepp.polygons._mesh import _label_and_group, _repair  # the mesh's own state before the walk
 from lepp.polygons._repair import Repair
 from lepp.triangulation import Triangulation, build_twins
@@ -138,9 +138,7 @@ def main() -> None:
           f"(first call {first:.2f} s)")
 
     st = _label_and_group(tri)
-    rr, final, links = _repair(st, Repair.parse("max-area"))
-    cut_links(links, st.twins, st.longest, rr.cut_half_edges)
-    roots = np.flatnonzero(st.valid & (rr.parent == np.arange(rr.parent.shape[0])))
+    _, _, final, links, roots = _repair(st, Repair.parse("max-area"))  # the cuts applied to the links
     T, nf = st.tris.shape[0], int(final.sum())
     args_nb = (links, st.tris, st.longest, st.twins, final, roots.astype(np.int64), T, nf)
     t0 = time.perf_counter()

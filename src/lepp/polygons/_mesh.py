@@ -13,6 +13,7 @@ import time
 import jax
 import numpy as np
 
+from .._accel import release_free_memory
 from ..analysis import decide_longest, labels_and_regions
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import is_frontier, per_half_edge
@@ -152,14 +153,14 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     """
     repair = Repair.parse(repair)
     times = {}
-    timed = functools.partial(_timed, times, progress)
     if isinstance(data, Triangulation):
         user_tri, times["triangulate"] = data, 0.0
     else:
-        with timed("triangulate"):  # phase 1
+        with _timed(times, progress, 0, "triangulate"):  # phase 1
             user_tri = Triangulation.from_points(data, method=triangulator)
     tri = _padded(user_tri) if pad else user_tri
     T, V = user_tri.num_triangles, user_tri.num_points
+    timed = functools.partial(_timed, times, progress, T)
     if user_tri is not data:  # our own: keep the padded copy only, the result's triangulation is a view of it
         user_tri = None
     if repair == Repair.POLYLLA:  # the reference's own algorithm (lepp/polygons/_polylla.py)
@@ -170,13 +171,13 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     with timed("labels_regions"):  # phases 2-3, JAX kernels
         st = _label_and_group(tri)
     with timed("repair"):  # phase 5, host: cut the regions at their barrier-edge tips
-        rr, final, links = _repair(st, repair)
+        tips, barrier, final, links, roots = _repair(st, repair)
     with timed("boundary"):  # phase 4, host: walk every polygon's tree of triangles
-        offsets, vertices, half_edges, poly = _walk(st, rr, final, links)
+        offsets, vertices, half_edges, poly = _walk(st, final, links, roots)
 
     user_tri = tri.trimmed(T, V) if user_tri is None else user_tri
     P = offsets.size - 1
-    tip_poly = poly[rr.barrier // 3] if rr.tips.size else np.zeros(0, np.int64)
+    tip_poly = poly[barrier // 3] if tips.size else np.zeros(0, np.int64)
     return PolygonMesh(
         points=np.asarray(user_tri.points),
         offsets=offsets,
@@ -186,7 +187,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
         region_of_triangle=st.region[:T],
         labels=st.labels[: 3 * T],
         frontier=final[: 3 * T],
-        tips=rr.tips,
+        tips=tips,
         tips_per_polygon=np.bincount(tip_poly, minlength=P).astype(np.int32),
         repair=repair.value,
         num_regions=st.num_regions,
@@ -196,7 +197,8 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
 
 @contextlib.contextmanager
-def _timed(times: dict, progress, phase: str):
+def _timed(times: dict, progress, num_triangles: int, phase: str):
+    release_free_memory(num_triangles)  # the last phase's freed pages, for large inputs (lepp._accel)
     with contextlib.nullcontext() if progress is None else progress(phase):
         t0 = time.perf_counter()
         yield
@@ -249,8 +251,10 @@ def _label_and_group(tri: Triangulation) -> _Stage:
 def _repair(st: _Stage, repair: Repair):
     """Cut every region at its tips (`repair_barriers`), then the barrier edges without tips and the pinches.
 
-    **Returns:** `(rr, final, links)`: the `RepairResult`, the `(3T,)` bool
-    polygon borders after the cuts and the `(T, 2)` tree links before them.
+    **Returns:** `(tips, barrier, final, links, roots)`: the tips and their
+    barrier half-edges (`RepairResult`), the `(3T,)` bool polygon borders
+    after the cuts, the `(T, 2)` tree links with the cuts applied and the
+    `(P,)` sorted roots of the trees that are the polygons.
     """
     d = st.device
     # issued once the regions are on the host: run concurrently with the region kernels, they slowed them
@@ -270,14 +274,13 @@ def _repair(st: _Stage, repair: Repair):
         rr = separate_remaining(rr, st.barriers, pinches, points, st.tris, st.twins, final, st.region)
     st.device.clear()  # the walk reads the host arrays only: free the device copies before it
     st.parent = st.frontier = None  # and what only the repair reads (`final` is the walk's frontier)
-    return rr, final, links
-
-
-def _walk(st: _Stage, rr, final: np.ndarray, links: np.ndarray):
-    """CSR polygons of the trees left by the cuts: `(offsets, vertices, half_edges, polygon_of_triangle)`."""
     cut_links(links, st.twins, st.longest, rr.cut_half_edges)
-    parent = rr.parent
-    roots = np.flatnonzero(st.valid & (parent == np.arange(parent.shape[0])))
+    roots = np.flatnonzero(st.valid & (rr.parent == np.arange(rr.parent.shape[0])))
+    return rr.tips, rr.barrier, final, links, roots  # not rr.parent: the walk needs the roots only
+
+
+def _walk(st: _Stage, final: np.ndarray, links: np.ndarray, roots: np.ndarray):
+    """CSR polygons of the trees left by the cuts: `(offsets, vertices, half_edges, polygon_of_triangle)`."""
     offsets, vertices, half_edges, poly, ok = tree_walk(links, st.tris, st.longest, st.twins, final, roots, st.valid)
     raise_on_error(0 if ok else ErrorCode.BROKEN_TREES, "boundary walk", MeshError)
     return offsets, vertices, half_edges, poly
