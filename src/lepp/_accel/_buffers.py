@@ -17,26 +17,15 @@ the same `from_arrays` call then varies several-fold; with 1e7 points the
 program turns huge pages off for its own process below
 `HUGE_PAGES_MIN_POINTS`; a library user can set `NUMPY_MADVISE_HUGEPAGE=0`
 instead.
-
-`release_free_memory(T)` hands the allocator's free heap pages back to the
-system (glibc's `malloc_trim`) between the phases of a large mesh: the
-many mid-sized temporaries of a phase leave freed pages that the next
-phase's large arrays (mapped apart) never reuse, so the peak grows by them.
-Only from `RELEASE_MIN_TRIANGLES` triangles: below, a trim costs more than
-the memory is worth, and the freed pages would be faulted in again.
 """
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
-import functools
 import os
 
 import numpy as np
 
-__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS",
-           "release_free_memory", "RELEASE_MIN_TRIANGLES"]
+__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS"]
 
 #: Items per block of `blocks`: temporaries of a few MB.
 BLOCK = 1 << 16
@@ -50,29 +39,6 @@ def blocks(n: int, size: int = BLOCK) -> list[slice]:
 #: From this many points the `lepp` program lets NumPy use huge pages: there the 4 kB page faults of
 #: gigabytes of arrays cost more than the stalls (docs/performance.md).
 HUGE_PAGES_MIN_POINTS = 5_000_000
-
-
-#: From this many triangles `release_free_memory` trims the heap (docs/performance.md).
-RELEASE_MIN_TRIANGLES = 4_000_000
-
-
-@functools.cache
-def _malloc_trim():
-    """glibc's `malloc_trim`, or None (another C library, or no C library found)."""
-    try:
-        return ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6").malloc_trim
-    except (OSError, AttributeError):
-        return None
-
-
-def release_free_memory(num_triangles: int) -> bool:
-    """Give the heap's free pages back to the system when `num_triangles` reaches
-    `RELEASE_MIN_TRIANGLES` and the C library can (glibc); True if it did."""
-    trim = _malloc_trim() if num_triangles >= RELEASE_MIN_TRIANGLES else None
-    if trim is None:
-        return False
-    trim(0)
-    return True
 
 
 def huge_pages(enabled: bool) -> bool:

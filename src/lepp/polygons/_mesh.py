@@ -13,7 +13,6 @@ import time
 import jax
 import numpy as np
 
-from .._accel import release_free_memory
 from ..analysis import decide_longest, labels_and_regions
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import is_frontier, per_half_edge
@@ -153,14 +152,14 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
     """
     repair = Repair.parse(repair)
     times = {}
+    timed = functools.partial(_timed, times, progress)
     if isinstance(data, Triangulation):
         user_tri, times["triangulate"] = data, 0.0
     else:
-        with _timed(times, progress, 0, "triangulate"):  # phase 1
+        with timed("triangulate"):  # phase 1
             user_tri = Triangulation.from_points(data, method=triangulator)
     tri = _padded(user_tri) if pad else user_tri
     T, V = user_tri.num_triangles, user_tri.num_points
-    timed = functools.partial(_timed, times, progress, T)
     if user_tri is not data:  # our own: keep the padded copy only, the result's triangulation is a view of it
         user_tri = None
     if repair == Repair.POLYLLA:  # the reference's own algorithm (lepp/polygons/_polylla.py)
@@ -197,8 +196,7 @@ def mesh(data, repair: Criterion = "max-area", *, triangulator: str = "triangle"
 
 
 @contextlib.contextmanager
-def _timed(times: dict, progress, num_triangles: int, phase: str):
-    release_free_memory(num_triangles)  # the last phase's freed pages, for large inputs (lepp._accel)
+def _timed(times: dict, progress, phase: str):
     with contextlib.nullcontext() if progress is None else progress(phase):
         t0 = time.perf_counter()
         yield

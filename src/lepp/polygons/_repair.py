@@ -268,7 +268,7 @@ def subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, r
     L = 3 * roots + longest[roots]
     paired = np.flatnonzero(~frontier[L])
     levels, _, _ = tree_levels(links, np.concatenate([roots, twins[L[paired]] // 3]), T)
-    nodes = np.concatenate([lv[0] for lv in levels]) if levels else np.zeros(0, np.int64)
+    nodes = np.concatenate([lv[0] for lv in levels]) if levels else np.zeros(0, np.int32)
     w = triangle_areas_of(points, triangles, nodes)
     bounds = np.cumsum([lv[0].size for lv in levels])
     weights = np.split(w, bounds[:-1])

@@ -76,21 +76,21 @@ def tree_levels(links: np.ndarray, top: np.ndarray, limit: int):
     cycle of links in corrupt arrays).
 
     **Returns:** `(levels, seen, ok)`: a list of `(nodes, x, link)` per
-    level: `nodes` `(n_d,)` int64 triangles, `x` `(2 n_d,)` int32 their
+    level: `nodes` `(n_d,)` int32 triangles, `x` `(2 n_d,)` int32 their
     `e1`, `e2` slots (`tree_links`), `link` `(2 n_d,)` bool where `x` is a
     child; the next level is the children in this order. `seen` nodes in
     all; `ok` False if `limit` was hit.
     """
     rows = np.ascontiguousarray(links, dtype=np.int32).view(np.int64).reshape(-1)  # a row as one int64
     levels = []
-    cur = np.asarray(top, dtype=np.int64)
+    cur = np.asarray(top).astype(np.int32)
     seen = 0
     while cur.size and seen <= limit:
         seen += cur.size
         x = rows.take(cur).view(np.int32)  # e1, e2 of every node in turn
         link = x >= 0
         levels.append((cur, x, link))
-        cur = np.compress(link, x).astype(np.int64)
+        cur = np.compress(link, x)
     return levels, seen, not cur.size
 
 
