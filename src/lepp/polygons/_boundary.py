@@ -82,7 +82,7 @@ def _tree_sizes(links, roots, longest, twins, frontier, limit):
     own = frontier[L]
     paired = np.flatnonzero(~own)
     levels, seen, ok = tree_levels(links, np.concatenate([roots, twins[L[paired]] // 3]), limit)
-    sizes, firsts = subtree_sums(levels, 1)
+    sizes, firsts = subtree_sums(levels, 1, every_level=False)
     size0 = sizes[0]
     P = roots.size
     k = size0[:P] + 2

@@ -94,11 +94,12 @@ def tree_levels(links: np.ndarray, top: np.ndarray, limit: int):
     return levels, seen, not cur.size
 
 
-def subtree_sums(levels, weights):
+def subtree_sums(levels, weights, *, every_level: bool = True):
     """Up pass: the sum of a weight over every subtree below the top nodes.
 
     **Arguments:** `levels` from `tree_levels`; `weights` a list of `(n_d,)`
-    arrays, or a scalar for all nodes.
+    arrays, or a scalar for all nodes; `every_level=False` keeps the totals
+    of the top level only (the others are None: freed as the pass goes up).
 
     **Returns:** `(totals, firsts)`: lists of `(n_d,)` arrays per level,
     the sum over each node's subtree, and over the subtree behind its `e1`
@@ -114,5 +115,7 @@ def subtree_sums(levels, weights):
             np.place(kids, link, below)
         kids = kids.reshape(-1, 2)
         firsts[d] = kids[:, 0].copy()  # not a view: frees the pairs once summed
-        below = totals[d] = w + (kids[:, 0] + kids[:, 1])  # the children first, as a bincount adds them
+        below = w + (kids[:, 0] + kids[:, 1])  # the children first, as a bincount adds them
+        if every_level or d == 0:
+            totals[d] = below
     return totals, firsts
