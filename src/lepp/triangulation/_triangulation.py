@@ -139,14 +139,19 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
     raise ValueError(f"unknown triangulation method {method!r}; use 'triangle' or 'scipy'")
 
 
-def _corner_coordinates(pts: np.ndarray, tris: np.ndarray) -> tuple[np.ndarray, ...]:
+def _columns(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The points' x and y as two contiguous `(V,)` float64 arrays, for `_corner_coordinates`."""
+    return np.ascontiguousarray(pts[:, 0], dtype=np.float64), np.ascontiguousarray(pts[:, 1], dtype=np.float64)
+
+
+def _corner_coordinates(columns: tuple[np.ndarray, np.ndarray], tris: np.ndarray) -> tuple[np.ndarray, ...]:
     """`(xa, xb, xc, ya, yb, yc)`: the corners' coordinates, six `(T,)` float64 arrays (host).
 
-    x and y are gathered apart with `take` (faster than `pts[tris]`, docs/performance.md),
+    x and y are gathered apart with `take` from `columns` (`_columns`: made
+    once, not per block) (faster than `pts[tris]`, docs/performance.md),
     without bounds checks (`mode="clip"`: the indices were checked).
     """
-    x = np.ascontiguousarray(pts[:, 0], dtype=np.float64)
-    y = np.ascontiguousarray(pts[:, 1], dtype=np.float64)
+    x, y = columns
     cols = [tris[:, c].astype(np.intp) for c in range(3)]
     return tuple(x.take(c, mode="clip") for c in cols) + tuple(y.take(c, mode="clip") for c in cols)
 
@@ -166,7 +171,7 @@ def double_areas(xa, xb, xc, ya, yb, yc) -> np.ndarray:
 
 def _signed_double_areas(pts: np.ndarray, tris: np.ndarray) -> np.ndarray:
     """Twice the signed area of every triangle, float64 (host)."""
-    return double_areas(*_corner_coordinates(pts, tris))
+    return double_areas(*_corner_coordinates(_columns(pts), tris))
 
 
 def _ray_hits(tris: np.ndarray, ys) -> np.ndarray:
@@ -188,8 +193,9 @@ def _corner_scan(geo: np.ndarray, tris: np.ndarray, crossings: bool,
     (`_ray_hits`)."""
     area2 = np.empty(tris.shape[0]) if areas else None
     hits = []
+    columns = _columns(geo)
     for s in blocks(tris.shape[0]):
-        corners = _corner_coordinates(geo, tris[s])
+        corners = _corner_coordinates(columns, tris[s])
         if crossings:
             hits.append(_ray_hits(tris[s], corners[3:]))
         if areas:
@@ -791,7 +797,7 @@ class Triangulation:
         tris = np.asarray(self.triangles)
         valid = np.asarray(self.valid)
         real = np.flatnonzero(valid).astype(np.int32)
-        xa, xb, xc, ya, yb, yc = _corner_coordinates(np.asarray(self.points), tris[real])
+        xa, xb, xc, ya, yb, yc = _corner_coordinates(_columns(np.asarray(self.points)), tris[real])
         cx, cy = xa + xb + xc, ya + yb + yc  # 3 x centroid
         if real.size:
             x0, y0 = cx.min(), cy.min()
