@@ -125,7 +125,7 @@ def main(argv=None) -> int:
             apply(dest, path, old, new)
             failed, out = run_tests(dest, args.tests, args.x64)
         if failed:
-            print(f"KILLED   {name}: " + ", ".join(f.split("::", 1)[-1] for f in failed), flush=True)
+            print(f"KILLED   {name}: " + ", ".join(os.path.basename(f) for f in failed), flush=True)
             for test, line in first_errors(out).items():
                 print(f"    {test}: {line}", flush=True)
         else:
