@@ -128,6 +128,12 @@ def _error_cases(d):
     (d / "word.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 y\n")
     (d / "z.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0.5\n0 1 0\n3 0 1 2\n")
     (d / "word.poly").write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 q\n4 0 1\n4 0\n1 1 2\n2 2 3\n3 3 4\n4 4 1\n0\n")
+    (d / "frac.off").write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n")
+    (d / "count.off").write_text("# a square\nOFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n")
+    (d / "range.node").write_text("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n")
+    (d / "range.ele").write_text("2 3 0\n1 1 2 3\n# the second\n2 1 3 9\n")
+    (d / "short.node").write_text("# points\n4 2 0 0\n1 0 0\n2 1 0\n3 0 1\n")
+    (d / "long.node").write_text("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n\n4 1 1\n")
     (d / "folder.npy").mkdir()
     m = lepp.mesh(np.random.default_rng(0).random((40, 2)))
     lepp.write_off(d / "poly.off", m)
@@ -150,6 +156,14 @@ def _error_cases(d):
         "z in .off": (["mesh", "z.off"], "z.off: line 4: z = 0.5; lepp reads planar meshes only "
                       "(read_off(path, dim=3) keeps z)"),
         "word in .poly": (["mesh", "word.poly"], "word.poly: line 4: not a number: 'q'"),
+        "fraction in .off faces": (["mesh", "frac.off"], "frac.off: line 6: polygon lines must be integers, got '1.5'"),
+        ".off counts": (["mesh", "count.off"], "count.off: line 3: header announces 4 vertices and 2 polygons, "
+                        "but 5 non-empty lines follow"),
+        ".ele index out of range": (["mesh", "range.ele"], "range.ele: line 4: vertex index 9 out of range 1..3"),
+        ".node rows missing": (["mesh", "short.node"], "short.node: line 2: header announces 4 vertices of 3 numbers "
+                               "each, but the file holds only 9 numbers after the header"),
+        ".node rows extra": (["mesh", "long.node"], "long.node: line 6: 3 unexpected trailing numbers after "
+                             "3 vertices"),
         "missing .poly": (["mesh", "missing.poly"], "missing.poly: No such file or directory"),
         "missing file": (["mesh", "missing.npy"], "missing.npy: No such file or directory"),
         "folder": (["mesh", "folder.npy"], "folder.npy: Is a directory"),

@@ -129,16 +129,21 @@ def test_read_off_variants(tmp_path):
     ("", "not an OFF file"),
     ("COFF\n3 1 0\n", "not an OFF file"),
     ("OFF\n3 1\n", "missing the"),
-    ("OFF\nthree 1 0\n", "bad header"),
+    ("OFF\nthree 1 0\n", r"bad.off: line 2: bad header counts 'three 1 0'$"),
+    ("OFF\n\n3 -1 0\n", r"bad.off: line 3: negative counts in the header$"),
     ("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "vertex needs 3 coordinates"),
-    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n", "non-empty lines follow"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n", "bad.off: line 2: header announces 3 vertices and 1 polygons, "
+                                             "but 3 non-empty lines follow$"),
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 2\n", "non-empty lines follow"),
     ("OFF\n3 1 0\n0 0 0\n1 x 0\n0 1 0\n3 0 1 2\n", "bad.off: line 4: not a number: 'x'$"),
-    ("# c\nOFF 3 1 0\n\n0 0 0 # a\n1 0 0\n\n0 1 0\n3 0 1 2\n3 a 1 2\n", "non-empty lines follow"),
+    ("# c\nOFF 3 1 0\n\n0 0 0 # a\n1 0 0\n\n0 1 0\n3 0 1 2\n3 a 1 2\n", "bad.off: line 2: header announces 3 "
+                                                                       "vertices and 1 polygons, but 5 non-empty"),
     ("# c\nOFF 3 2 0\n\n0 0 0 # a\n1 0 0\n\n0 1 0\n3 0 1 2\n# d\n3 a 1 2\n", "bad.off: line 10: not a number: 'a'$"),
     ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n", "line 6: polygon of 4 vertices lists 3"),
     ("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 1 3\n", r"bad.off: line 7: polygon vertex index out of range 0..2$"),
-    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n", "integers"),
+    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 1.5\n", r"bad.off: line 6: polygon lines must be integers, got '1\.5'$"),
+    ("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n# c\n\n3 0 1 2\n3.0 0 1 2\n",  # (NumPy reads no '3.0' as an int)
+     r"bad.off: line 9: polygon lines must be integers, got '3\.0'$"),
 ])
 def test_read_off_errors(tmp_path, text, match):
     p = tmp_path / "bad.off"

@@ -175,7 +175,9 @@ def test_read_poly_formats(tmp_path):
     for bad, msg in [
         ("4 3 0 0\n", "dimension"),
         ("3 2 0 0\n1 0 0\n2 1 0\n", "bad.poly: after line 3: expected 3 vertices, found 2 lines$"),
-        ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n1 0\n1 1 9\n0\n", "vertices not in the .node|out of range"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n1 0\n1 1 9\n0\n", r"bad.poly: line 6: vertex index 9 out of range 1\.\.3$"),
+        ("3 2 0 0\n1 0 0\n2 1 0\n5 0 1\n2 0\n1 1 2\n# c\n2 2 3\n0\n",  # (numbers 1, 2, 5: not contiguous)
+         r"bad.poly: line 8: vertex 3 is not among the vertex numbers$"),
         ("3 2 0 0\n1 0 0\n2 1 0\n# c\n\n3 0 x\n0 0\n", "bad.poly: line 6: not a number: 'x'$"),
         ("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\nfour 0\n", "bad.poly: line 5: not a number: 'four'$"),
         ("3 2 0 0\n1 0 0\n2 1 0\n3 0\n", "bad.poly: line 4: 2 fields, but vertices need at least 3$"),

@@ -99,26 +99,26 @@ def test_triangle_files_take_integral_floats_not_fractions(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "which, text, value",
+    "which, text, value, line",
     [
-        ("ele", "2 3 0\n0 0 1 2\n1 0 2 3.9\n", "3.9"),  # a vertex index
-        ("ele", "2 3 0\n0 0 1 2.5\n1 0 2 3\n", "2.5"),
-        ("ele", "2.5 3 0\n0 0 1 2\n1 0 2 3\n", "2.5"),  # the triangle count
-        ("ele", "2 3.9 0\n0 0 1 2\n1 0 2 3\n", "3.9"),  # nodes per triangle
-        ("ele", "2 3 0.5\n0 0 1 2\n1 0 2 3\n", "0.5"),  # attribute count
-        ("ele", "2 3 0\n0.5 0 1 2\n1 0 2 3\n", "0.5"),  # a triangle number
-        ("node", "4.5 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n", "4.5"),
-        ("node", "4 2 0 0.5\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n", "0.5"),  # marker count
-        ("node", "4 2 0 1\n0 0 0 1\n1 1 0 1\n2 1 1 2.5\n3 0 1 0\n", "2.5"),  # a boundary marker
-        ("node", "4 2 0 0\n0 0 0\n1.5 1 0\n2 1 1\n3 0 1\n", "1.5"),  # a vertex number
-        ("neigh", "2 3\n0 -1 1 -1\n1 -1 -1 0.5\n", "0.5"),
-        ("neigh", "2 3.5\n0 -1 1 -1\n1 -1 -1 0\n", "3.5"),
+        ("ele", "2 3 0\n0 0 1 2\n1 0 2 3.9\n", "3.9", 3),  # a vertex index
+        ("ele", "2 3 0\n0 0 1 2.5\n1 0 2 3\n", "2.5", 2),
+        ("ele", "2.5 3 0\n0 0 1 2\n1 0 2 3\n", "2.5", 1),  # the triangle count
+        ("ele", "2 3.9 0\n0 0 1 2\n1 0 2 3\n", "3.9", 1),  # nodes per triangle
+        ("ele", "2 3 0.5\n0 0 1 2\n1 0 2 3\n", "0.5", 1),  # attribute count
+        ("ele", "2 3 0\n0.5 0 1 2\n1 0 2 3\n", "0.5", 2),  # a triangle number
+        ("node", "4.5 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n", "4.5", 1),
+        ("node", "4 2 0 0.5\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n", "0.5", 1),  # marker count
+        ("node", "4 2 0 1\n0 0 0 1\n1 1 0 1\n2 1 1 2.5\n3 0 1 0\n", "2.5", 4),  # a boundary marker
+        ("node", "4 2 0 0\n0 0 0\n1.5 1 0\n2 1 1\n3 0 1\n", "1.5", 3),  # a vertex number
+        ("neigh", "2 3\n0 -1 1 -1\n1 -1 -1 0.5\n", "0.5", 3),
+        ("neigh", "2 3.5\n0 -1 1 -1\n1 -1 -1 0\n", "3.5", 1),
     ],
 )
-def test_non_integer_triangle_file_values_are_refused(tmp_path, which, text, value):
+def test_non_integer_triangle_file_values_are_refused(tmp_path, which, text, value, line):
     files = {"node": NODE, "ele": ELE, "neigh": NEIGH, which: text}
     node = _files(tmp_path, **files)
-    with pytest.raises(ValueError, match=rf"m\.{which}: .*must be integers, got {value}$") as e:
+    with pytest.raises(ValueError, match=rf"m\.{which}: line {line}: .*must be integers, got {value}$") as e:
         lepp.Triangulation.from_triangle_files(node)
     assert "\n" not in str(e.value)
 
@@ -137,22 +137,22 @@ def test_poly_takes_integral_floats_not_fractions(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "old, new, value",
+    "old, new, value, line",
     [
-        ("4 2 0 1\n", "4.5 2 0 1\n", "4.5"),  # vertex count
-        ("4 2 0 1\n", "4 2 0 1.5\n", "1.5"),  # marker count
-        ("4 0 2 1\n", "4 0 2 2.5\n", "2.5"),  # a vertex's boundary marker
-        ("3 2 2 1\n", "3.9 2 2 1\n", "3.9"),  # a vertex number
-        ("1\n4 1\n1 1 2", "1\n3.9 1\n1 1 2", "3.9"),  # segment count
-        ("1\n4 1\n1 1 2", "1\n4 0.5\n1 1 2", "0.5"),  # segment marker count
-        ("2 2 3 1\n", "2 2 3.9 1\n", "3.9"),  # a segment endpoint
-        ("3 3 4 1\n", "3 3 4 2.5\n", "2.5"),  # a segment marker
-        ("\n0\n", "\n0.5\n", "0.5"),  # hole count
+        ("4 2 0 1\n", "4.5 2 0 1\n", "4.5", 1),  # vertex count
+        ("4 2 0 1\n", "4 2 0 1.5\n", "1.5", 1),  # marker count
+        ("4 0 2 1\n", "4 0 2 2.5\n", "2.5", 5),  # a vertex's boundary marker
+        ("3 2 2 1\n", "3.9 2 2 1\n", "3.9", 4),  # a vertex number
+        ("1\n4 1\n1 1 2", "1\n3.9 1\n1 1 2", "3.9", 6),  # segment count
+        ("1\n4 1\n1 1 2", "1\n4 0.5\n1 1 2", "0.5", 6),  # segment marker count
+        ("2 2 3 1\n", "2 2 3.9 1\n", "3.9", 8),  # a segment endpoint
+        ("3 3 4 1\n", "3 3 4 2.5\n", "2.5", 9),  # a segment marker
+        ("\n0\n", "\n0.5\n", "0.5", 11),  # hole count
     ],
 )
-def test_non_integer_poly_values_are_refused(tmp_path, old, new, value):
+def test_non_integer_poly_values_are_refused(tmp_path, old, new, value, line):
     assert POLY.count(old) == 1
     (tmp_path / "p.poly").write_text(POLY.replace(old, new))
-    with pytest.raises(ValueError, match=rf"p\.poly: .*must be integers, got {value}$") as e:
+    with pytest.raises(ValueError, match=rf"p\.poly: line {line}: .*must be integers, got {value}$") as e:
         lepp.read_poly(tmp_path / "p.poly")
     assert "\n" not in str(e.value)

@@ -435,22 +435,37 @@ def test_malformed_files(tmp_path):
 
     cases = [
         (bad("empty.node", "# nothing here\n"), None, "missing header"),
-        (bad("dim.node", "3 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n"), None, "dimension must be 2"),
-        (bad("short.node", "4 2 0 0\n0 0 0\n1 1 0\n2 0 1\n"), None, "header announces 4 vertices"),
-        (bad("long.node", "3 2 0 0\n0 0 0\n1 1 0\n2 0 1\n3 1 1\n"), None, "trailing"),
+        (bad("dim.node", "# c\n3 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n"), None, r"dim\.node: line 2: dimension must be 2"),
+        (bad("short.node", "4 2 0 0\n0 0 0\n1 1 0\n2 0 1\n"), None,
+         r"short\.node: line 1: header announces 4 vertices of 3 numbers each, but the file holds only 9 numbers "
+         r"after the header$"),
+        (bad("short2.node", "# points\n\n4 2 0 0\n0 0 0\n1 1 0\n2 0 1\n"), None, r"short2\.node: line 3: header"),
+        (bad("long.node", "3 2 0 0\n0 0 0\n1 1 0\n2 0 1\n# more\n3 1 1\n"), None,
+         r"long\.node: line 6: 3 unexpected trailing numbers after 3 vertices$"),
+        (bad("cols.node", "3 2 0 0\n0 0 0 7\n1 1 0 7\n2 0 1 7\n"), None,  # a column the header does not announce
+         r"cols\.node: line 4: 3 unexpected trailing numbers after 3 vertices$"),
         (bad("word.node", "3 2 0 0\n# c\n0 0 0\n1 one 0\n2 0 1\n"), None, "word.node: line 4: not a number: 'one'$"),
-        (node, bad("bad.ele", "1 3 0\n0 0 1 99\n"), "out of range"),
-        (node, bad("quad.ele", "1 4 0\n0 0 1 2 3\n"), "nodes per triangle"),
+        (node, bad("bad.ele", "1 3 0\n0 0 1 99\n"), r"bad\.ele: line 2: vertex index 99 out of range 0\.\.8$"),
+        (node, bad("bad2.ele", "2 3 0\n0 0 1 2\n# c\n1 -1\n 1 2\n"),
+         r"bad2\.ele: line 4: vertex index -1 out of range"),
+        (node, bad("bad3.ele", "2 3 0\n0 0 1 2\n1 1\n2\n9\n"), r"bad3\.ele: line 5: vertex index 9 out of range"),
+        (node, bad("quad.ele", "1 4 0\n0 0 1 2 3\n"), r"quad\.ele: line 1: nodes per triangle must be 3 or 6, got 4$"),
         (node, bad("noheader.ele", "# only a comment\n"), "missing header"),
-        (node, bad("short.ele", "3 3 0\n0 0 1 2\n"), "header announces 3 triangles"),
-        (bad("gap.node", "3 2 0 0\n1 0 0\n2 1 0\n5 0 1\n"), bad("gap.ele", "1 3 0\n1 1 2 3\n"),
-         "not in the .node file"),
+        (node, bad("short.ele", "3 3 0\n0 0 1 2\n"), r"short\.ele: line 1: header announces 3 triangles of 4 numbers "
+         r"each, but the file holds only 4 numbers after the header$"),
+        (node, bad("long.ele", "1 3 0\n0 0 1 2\n1 0 2 3\n"),
+         r"long\.ele: line 3: 4 unexpected trailing numbers after 1 triangles$"),
+        (bad("gap.node", "3 2 0 0\n1 0 0\n2 1 0\n5 0 1\n"), bad("gap.ele", "2 3 0\n1 1 2 5\n\n2 1 5 3\n"),
+         r"gap\.ele: line 4: vertex 3 is not among the vertex numbers$"),
     ]
     for node_path, ele_path, msg in cases:
         with pytest.raises(ValueError, match=msg):
             lepp.Triangulation.from_triangle_files(node_path, ele_path)
     neigh = bad("bad.neigh", "2 3\n0 1 -1 -1\n1 0 -1 -1\n")
-    with pytest.raises(ValueError, match="expected 8 triangles"):
+    with pytest.raises(ValueError, match=r"bad\.neigh: line 1: expected 8 triangles with 3 neighbours, got 2 x 3$"):
+        lepp.Triangulation.from_triangle_files(node, ele, neigh)
+    neigh = bad("long.neigh", "8 3\n" + "".join(f"{t} -1 -1 -1\n" for t in range(9)))  # a 9th row, on line 10
+    with pytest.raises(ValueError, match=r"long\.neigh: line 10: 4 unexpected trailing numbers after 8 triangles$"):
         lepp.Triangulation.from_triangle_files(node, ele, neigh)
     with pytest.raises(FileNotFoundError):  # as `open` raises it
         lepp.Triangulation.from_triangle_files(node, tmp_path / "nope.ele")

@@ -244,9 +244,10 @@ def read_poly(path) -> PSLG:
     if nv > 0:
         tab = _rows(path, lines, i, nv, 3, 3 + nattr + (1 if nmark else 0), "vertices")
         i += nv
-        raw_ids = as_integers(path, tab[:, 0], "vertex numbers")
+        raw_ids = as_integers(path, tab[:, 0], "vertex numbers", lambda r: lines[1 + r].no)
         verts = tab[:, 1:3]
-        vmark = as_integers(path, tab[:, 3 + nattr], "boundary markers").astype(np.int32) if nmark else None
+        vmark = (as_integers(path, tab[:, 3 + nattr], "boundary markers", lambda r: lines[1 + r].no).astype(np.int32)
+                 if nmark else None)
         first = int(raw_ids[0])
         ids = NodeIds(first, raw_ids, bool((raw_ids == first + np.arange(nv)).all()), first)
     else:
@@ -258,10 +259,12 @@ def read_poly(path) -> PSLG:
     ns = _header(path, lines, i, 1, "segment")[0]
     smark = _header(path, lines, i, 2, "segment")[1] if len(lines[i]) > 1 else 0
     i += 1
-    seg_tab = as_integers(path, _rows(path, lines, i, ns, 3, 3 + (1 if smark else 0), "segments"),
-                          "segment numbers, endpoints and markers")
+    seg0, scols = i, 3 + (1 if smark else 0)
+    seg_tab = as_integers(path, _rows(path, lines, i, ns, 3, scols, "segments"),
+                          "segment numbers, endpoints and markers", lambda f: lines[seg0 + f // scols].no)
     i += ns
-    segs = ids.to_index(seg_tab[:, 1:3], path) if ns else np.zeros((0, 2), dtype=np.int64)
+    segs = (ids.to_index(seg_tab[:, 1:3], path, lambda f: lines[seg0 + f // 2].no) if ns
+            else np.zeros((0, 2), dtype=np.int64))
     smk = seg_tab[:, 3].astype(np.int32) if smark and ns else None
     holes = np.zeros((0, 2))
     regions = np.zeros((0, 4))

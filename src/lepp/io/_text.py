@@ -28,6 +28,7 @@ import functools
 import itertools
 import json
 import os
+import re
 from fractions import Fraction
 
 import numpy as np
@@ -37,6 +38,7 @@ from ._atomic import _atomic_write
 
 __all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json"]
 
+_INTEGER = re.compile(rb"[+-]?[0-9]+")  # what NumPy's int64 text parser reads
 _SPACE = np.zeros(256, bool)
 _SPACE[[9, 10, 11, 12, 13, 32]] = True
 
@@ -383,12 +385,22 @@ def _token(raw: bytes, pos) -> bytes:
     return raw[int(pos) : int(pos) + 64].split()[0]
 
 
+def _counts_line(raw: bytes, path: str, tokpos: np.ndarray) -> str:
+    """`path: line N` for an OFF file's counts line (the line of its second token), for messages."""
+    line = raw.count(b"\n", 0, int(tokpos[1])) + 1
+    return f"{path}: line {line}"
+
+
 def _parse(raw: bytes, path: str, count: int, integer: bool, what: str, first_line: int = 1) -> np.ndarray:
     """The `count` numbers of `raw` (`first_line`: the file's 1-based line of `raw`'s first byte, for messages)."""
     vals = parse_numbers(raw, path, integer=integer, first_line=first_line)
-    if integer and vals.dtype != np.int64:
-        bad = vals[vals != np.round(vals)]
-        raise ValueError(f"{path}: {what} must be integers, got {bad[0] if bad.size else vals[0]!r}")
+    if integer and vals.dtype != np.int64:  # a token NumPy's int64 parser refused: find it (error path only)
+        for token in re.finditer(rb"\S+", raw):  # (`raw` holds no comments: newlines count the lines)
+            if not _INTEGER.fullmatch(token.group()):
+                line = first_line + raw.count(b"\n", 0, token.start())
+                bad = token.group().decode("ascii", errors="replace")
+                raise ValueError(f"{path}: line {line}: {what} must be integers, got {bad!r}")
+        raise ValueError(f"{path}: {what} must be integers")
     if vals.size != count:
         raise ValueError(f"{path}: expected {count} numbers in the {what}, parsed {vals.size}")
     return vals
@@ -417,13 +429,14 @@ def read_off(path, dim: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     try:
         V, F, _ = (int(_token(raw, p)) for p in tokpos[1:4])
     except ValueError:
-        raise ValueError(f"{path}: bad header counts: {raw[tokpos[1]:tokpos[3] + 20].split()[:3]}") from None
+        got = " ".join(raw[tokpos[1] : tokpos[3] + 20].decode("ascii", "replace").split()[:3])
+        raise ValueError(f"{_counts_line(raw, path, tokpos)}: bad header counts {got!r}") from None
     if V < 0 or F < 0:
-        raise ValueError(f"{path}: negative counts in the header")
+        raise ValueError(f"{_counts_line(raw, path, tokpos)}: negative counts in the header")
     line_of = np.repeat(np.arange(counts.size), counts)
     body = np.flatnonzero(counts[line_of[3] + 1 :] > 0) + line_of[3] + 1  # non-empty lines after the header
     if body.size != V + F:
-        raise ValueError(f"{path}: header announces {V} vertices and {F} polygons, "
+        raise ValueError(f"{_counts_line(raw, path, tokpos)}: header announces {V} vertices and {F} polygons, "
                          f"but {body.size} non-empty lines follow")
     per_vertex = counts[body[:V]]
     if (per_vertex != 3).any():

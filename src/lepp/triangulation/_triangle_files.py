@@ -8,6 +8,7 @@ Comments (`#` to the end of a line) are allowed anywhere; indices may start at
 from __future__ import annotations
 
 import dataclasses
+import functools
 import re
 import warnings
 
@@ -78,32 +79,43 @@ def _is_number(tok: bytes) -> bool:
         return False
 
 
-def as_integers(path: str, vals: np.ndarray, what: str) -> np.ndarray:
+def _at(path: str, line: int | None) -> str:
+    """`path: line N`, or `path` where the line is not known (None)."""
+    return path if line is None else f"{path}: line {line}"
+
+
+def as_integers(path: str, vals: np.ndarray, what: str, line=None) -> np.ndarray:
     """`vals` as int64; `ValueError` naming `path` and the first non-integer value.
 
     Integral floats (`3.0`, `1e3`) are accepted; `3.9`, NaN and inf are not.
+    `line` (optional): a callable from the flat index of a value in `vals`
+    to its 1-based line in the file, called only for the message.
     """
     if vals.dtype.kind in "iu":
         return vals.astype(np.int64, copy=False)
     with np.errstate(invalid="ignore"):
         bad = (np.fmod(vals, 1) != 0) | (np.abs(vals) >= 2.0**63)
     if bad.any():
-        v = float(vals.reshape(-1)[np.flatnonzero(bad.reshape(-1))[0]])
-        raise ValueError(f"{path}: {what} must be integers, got {v!r}")
+        f = int(np.flatnonzero(bad.reshape(-1))[0])
+        v = float(vals.reshape(-1)[f])
+        raise ValueError(f"{_at(path, line and line(f))}: {what} must be integers, got {v!r}")
     return vals.astype(np.int64)
 
 
-def _table(path: str, nums: np.ndarray, count: int, cols: int, what: str) -> np.ndarray:
-    if count < 0 or cols <= 0 or nums.size < count * cols:
+def _table(path: str, nums: np.ndarray, skip: int, count: int, cols: int, what: str) -> np.ndarray:
+    """The `count` rows of `cols` numbers after the `skip` header numbers of `nums` (all of `path`'s numbers)."""
+    size = nums.size - skip
+    if count < 0 or cols <= 0 or size < count * cols:
         raise ValueError(
-            f"{path}: header announces {count} {what} of {cols} numbers each, "
-            f"but the file holds only {nums.size} numbers after the header"
+            f"{path}: line {line_of_number(path, 0)}: header announces {count} {what} of {cols} numbers each, "
+            f"but the file holds only {size} numbers after the header"
         )
-    if nums.size > count * cols:
+    if size > count * cols:
         raise ValueError(
-            f"{path}: {nums.size - count * cols} unexpected trailing numbers after {count} {what}"
+            f"{path}: line {line_of_number(path, skip + count * cols)}: "
+            f"{size - count * cols} unexpected trailing numbers after {count} {what}"
         )
-    return nums[: count * cols].reshape(count, cols)
+    return nums[skip : skip + count * cols].reshape(count, cols)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -115,19 +127,25 @@ class NodeIds:
     contiguous: bool
     first_triangle: int = 0
 
-    def to_index(self, raw: np.ndarray, path: str) -> np.ndarray:
+    def to_index(self, raw: np.ndarray, path: str, line=None) -> np.ndarray:
+        """The 0-based indices of the vertex numbers `raw`; `ValueError` for one the file does not hold
+        (`line`: flat index in `raw` -> its 1-based line in `path`, called only for the message)."""
         raw = raw.astype(np.int64)
         if self.contiguous:
             idx = raw - self.first
             if idx.size and (idx.min() < 0 or idx.max() >= self.ids.size):
-                raise ValueError(f"{path}: vertex index out of range of the .node file")
+                f = int(np.flatnonzero((idx < 0) | (idx >= self.ids.size))[0])
+                raise ValueError(f"{_at(path, line and line(f))}: vertex index {int(raw.flat[f])} out of range "
+                                 f"{self.first}..{self.first + self.ids.size - 1}")
             return idx
         order = np.argsort(self.ids)
         pos = np.searchsorted(self.ids, raw, sorter=order)
         pos = np.clip(pos, 0, self.ids.size - 1)
         idx = order[pos]
         if not (self.ids[idx] == raw).all():
-            raise ValueError(f"{path}: refers to vertices not in the .node file")
+            f = int(np.flatnonzero(self.ids[idx] != raw)[0])
+            raise ValueError(f"{_at(path, line and line(f))}: vertex {int(raw.flat[f])} is not among "
+                             "the vertex numbers")
         return idx
 
 
@@ -136,19 +154,20 @@ def read_node(path: str) -> tuple[np.ndarray, NodeIds]:
     nums = read_numbers(path)
     if nums.size < 4:
         raise ValueError(f"{path}: missing header line '<#vertices> <dim> <#attributes> <#markers>'")
-    n, dim, nattr, nmark = as_integers(path, nums[:4], "header values").tolist()
+    line = functools.partial(line_of_number, path)  # (the k-th number's line, for messages only)
+    n, dim, nattr, nmark = as_integers(path, nums[:4], "header values", line).tolist()
     if dim != 2:
-        raise ValueError(f"{path}: dimension must be 2, got {dim}")
+        raise ValueError(f"{path}: line {line(0)}: dimension must be 2, got {dim}")
     if n == 0:
-        raise ValueError(f"{path}: no vertices (points listed in a .poly file are not supported here)")
+        raise ValueError(f"{path}: line {line(0)}: no vertices (points listed in a .poly file are not supported here)")
     cols = 3 + nattr + (1 if nmark else 0)
-    tab = _table(path, nums[4:], n, cols, "vertices")
-    ids = as_integers(path, tab[:, 0], "vertex numbers")
+    tab = _table(path, nums, 4, n, cols, "vertices")
+    ids = as_integers(path, tab[:, 0], "vertex numbers", lambda r: line(4 + r * cols))
     if nmark:
-        as_integers(path, tab[:, 3 + nattr], "boundary markers")
+        as_integers(path, tab[:, 3 + nattr], "boundary markers", lambda r: line(4 + r * cols + 3 + nattr))
     if not np.isfinite(tab[:, 1:3]).all():
         i = int(np.flatnonzero(~np.isfinite(tab[:, 1:3]).all(axis=1))[0])
-        raise ValueError(f"{path}: line {line_of_number(path, 4 + i * cols + 1)}: vertex {int(ids[i])} "
+        raise ValueError(f"{path}: line {line(4 + i * cols + 1)}: vertex {int(ids[i])} "
                          "has a non-finite coordinate (NaN or inf)")
     first = int(ids[0])
     contiguous = bool((ids == first + np.arange(n)).all())
@@ -160,12 +179,15 @@ def read_ele(path: str, ids: NodeIds) -> np.ndarray:
     nums = read_numbers(path, integer=True)
     if nums.size < 3:
         raise ValueError(f"{path}: missing header line '<#triangles> <nodes per triangle> <#attributes>'")
-    n, per, nattr = as_integers(path, nums[:3], "header values").tolist()
+    line = functools.partial(line_of_number, path)
+    n, per, nattr = as_integers(path, nums[:3], "header values", line).tolist()
     if per not in (3, 6):
-        raise ValueError(f"{path}: nodes per triangle must be 3 or 6, got {per}")
-    tab = _table(path, nums[3:], n, 1 + per + nattr, "triangles")
-    as_integers(path, tab[:, : 1 + per], "triangle numbers and vertex indices")  # (attributes are floats)
-    return ids.to_index(tab[:, 1:4], path)
+        raise ValueError(f"{path}: line {line(0)}: nodes per triangle must be 3 or 6, got {per}")
+    cols = 1 + per + nattr
+    tab = _table(path, nums, 3, n, cols, "triangles")
+    as_integers(path, tab[:, : 1 + per], "triangle numbers and vertex indices",  # (attributes are floats)
+                lambda f: line(3 + f // (1 + per) * cols + f % (1 + per)))
+    return ids.to_index(tab[:, 1:4], path, lambda f: line(3 + f // 3 * cols + 1 + f % 3))
 
 
 def read_neigh(path: str, num_triangles: int, first: int) -> np.ndarray:
@@ -173,9 +195,12 @@ def read_neigh(path: str, num_triangles: int, first: int) -> np.ndarray:
     nums = read_numbers(path, integer=True)
     if nums.size < 2:
         raise ValueError(f"{path}: missing header line '<#triangles> <#neighbors>'")
-    n, per = as_integers(path, nums[:2], "header values").tolist()
+    line = functools.partial(line_of_number, path)
+    n, per = as_integers(path, nums[:2], "header values", line).tolist()
     if n != num_triangles or per != 3:
-        raise ValueError(f"{path}: expected {num_triangles} triangles with 3 neighbours, got {n} x {per}")
-    tab = as_integers(path, _table(path, nums[2:], n, 4, "triangles"), "triangle and neighbour numbers")
+        raise ValueError(f"{path}: line {line(0)}: expected {num_triangles} triangles with 3 neighbours, "
+                         f"got {n} x {per}")
+    tab = as_integers(path, _table(path, nums, 2, n, 4, "triangles"), "triangle and neighbour numbers",
+                      lambda f: line(2 + f))
     nb = tab[:, 1:]
     return np.where(nb < 0, -1, nb - first)
