@@ -460,3 +460,29 @@ def test_progress_hook_wraps_every_phase_in_order():
     seen.clear()
     lepp.mesh(m.triangulation, progress=progress)  # a triangulation is not triangulated again
     assert [p for e, p in seen if e == "enter"] == phases[1:]
+
+
+@pytest.mark.parametrize("threaded", [False, True])
+def test_tree_walk_reports_a_cycle_of_links_without_raising(monkeypatch, threaded):
+    """Links that close a cycle (corrupt arrays): the walk stops at its node limit and says so (`ok` False)
+    instead of reading unwritten slots."""
+    _threads(monkeypatch, threaded)
+
+    import jax.numpy as jnp
+
+    tri = case("uniform", 400)
+    tris, twins = np.asarray(tri.triangles), np.asarray(tri.twins)
+    longest = lepp.analysis.longest_edges_exact(tri.points, tris)
+    labels = np.asarray(lepp.kernels.edge_labels(jnp.asarray(longest), jnp.asarray(twins)))
+    frontier = np.asarray(lepp.kernels.is_frontier(jnp.asarray(labels)))
+    links = np.array(lepp.polygons.tree_links(jnp.asarray(tris), jnp.asarray(twins), jnp.asarray(longest),
+                                              jnp.asarray(frontier)))
+    parent = np.asarray(lepp.kernels.region_parents(jnp.asarray(longest), jnp.asarray(twins)))
+    T = tris.shape[0]
+    roots = np.flatnonzero(parent == np.arange(T))
+    ok_walk = lepp.polygons.tree_walk(links, tris, longest, twins, frontier, roots, np.ones(T, bool))
+    assert ok_walk[-1]
+    r = next(int(r) for r in roots if links[r, 0] >= 0)
+    links[links[r, 0]] = [r, r]  # the child links back to its root: a cycle
+    *_, ok = lepp.polygons.tree_walk(links, tris, longest, twins, frontier, roots, np.ones(T, bool))
+    assert not ok

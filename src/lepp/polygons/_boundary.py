@@ -68,10 +68,10 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     seen = sum(up[-2] for up in ups)
     ok = all(up[-1] for up in ups) and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
     del ups  # the levels, before the vertices are allocated
-    vertices = np.empty_like(half_edges)
+    vertices = np.zeros_like(half_edges)
     origin = triangles.reshape(-1)
-    for b in blocks(half_edges.size):  # the origin of every half-edge (blocks: no intp copy of the ids)
-        np.take(origin, half_edges[b], out=vertices[b])
+    for b in blocks(half_edges.size if ok else 0):  # the origin of every half-edge (blocks: no intp copy of the ids;
+        np.take(origin, half_edges[b], out=vertices[b])  # not for corrupt links: slots may be unwritten)
     return offsets, vertices, half_edges, poly_of, ok
 
 
