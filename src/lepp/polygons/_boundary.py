@@ -63,7 +63,7 @@ def tree_walk(links: np.ndarray, triangles: np.ndarray, longest: np.ndarray, twi
     half_edges = np.empty(int(offsets[-1]), np.int32)
     poly_of = np.full(T, T, np.int32)
     firsts = np.cumsum([0] + [b.size for b in batches])
-    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, triangles, half_edges, poly_of)
+    side_by_side([lambda up=up, f=f: _tree_slots(up, offsets, f, half_edges, poly_of)
                   for up, f in zip(ups, firsts)])
     seen = sum(up[-2] for up in ups)
     ok = all(up[-1] for up in ups) and seen == int(np.count_nonzero(poly_of < T)) == int(np.count_nonzero(valid))
@@ -90,7 +90,7 @@ def _tree_sizes(links, roots, longest, twins, frontier, limit):
     return k, L, own, paired, levels, firsts, size0, seen, ok
 
 
-def _tree_slots(up, offsets, first, triangles, half_edges, poly_of) -> None:
+def _tree_slots(up, offsets, first, half_edges, poly_of) -> None:
     """Down pass of `tree_walk` for the batch `_tree_sizes` measured, its polygons numbered from
     `first`: writes their slots of `half_edges` and `poly_of`."""
     k, L, own, paired, levels, firsts, size0, _, _ = up

@@ -186,14 +186,13 @@ def _ray_hits(tris: np.ndarray, ys) -> np.ndarray:
     return np.concatenate([tris[:, j][(ys[(j + 1) % 3] <= ys[j]) & (ys[(j + 2) % 3] > ys[j])] for j in range(3)])
 
 
-def _corner_scan(geo: np.ndarray, tris: np.ndarray, crossings: bool,
+def _corner_scan(geo: np.ndarray, columns, tris: np.ndarray, crossings: bool,
                  areas: bool = True) -> tuple[np.ndarray | None, np.ndarray | None]:
     """`(area2, crossings)`, in blocks, each if asked (else None): doubled signed areas `(T,)` float64
     (exact signs where float64 is unsure, `fix_orientations`) and the ray crossings per vertex `(V,)`
-    (`_ray_hits`)."""
+    (`_ray_hits`). `columns`: `_columns(geo)`."""
     area2 = np.empty(tris.shape[0]) if areas else None
     hits = []
-    columns = _columns(geo)
     for s in blocks(tris.shape[0]):
         corners = _corner_coordinates(columns, tris[s])
         if crossings:
@@ -634,17 +633,18 @@ class Triangulation:
         # twins in a second thread beside the corner scan, for the triangles as
         # given: right unless some are clockwise (none in Triangle's output, a
         # sample tells Qhull's apart)
-        ccw_guess = bool((_signed_double_areas(geo, tris[:1024]) > 0).all())
+        columns = _columns(geo)  # once, for the sample and the scans
+        ccw_guess = bool((double_areas(*_corner_coordinates(columns, tris[:1024])) > 0).all())
         guess = Beside(lambda: twins_of(tris, np.zeros(T, dtype=bool)), "twins", T if ccw_guess else 0)
         try:
-            area2, crossings = _corner_scan(geo, tris, check_overlap)
+            area2, crossings = _corner_scan(geo, columns, tris, check_overlap)
             tris, flipped = _orient_ccw(tris, area2)
         finally:
             guess.wait()
         if flipped.any():
             twins = twins_of(tris, flipped)
             if check_overlap:  # the wedges of the flipped triangles turn the other way
-                crossings = _corner_scan(geo, tris, True, areas=False)[1]
+                crossings = _corner_scan(geo, columns, tris, True, areas=False)[1]
         else:
             twins = guess.result()
         _check_manifold_vertices(tris, twins, V)
