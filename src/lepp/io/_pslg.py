@@ -23,7 +23,8 @@ import re
 
 import numpy as np
 
-from ..triangulation import NodeIds, Triangulation, as_integers, as_points, normalization_exponent, read_node, scaled
+from ..triangulation import (NodeIds, Triangulation, as_integers, as_points, double_areas, normalization_exponent,
+                             read_node, scaled)
 from ._memory import too_big
 
 __all__ = ["PSLG", "Domain", "read_poly", "write_poly", "triangulate_pslg", "mesh_domain"]
@@ -397,7 +398,7 @@ def _expected_points(p: PSLG, max_area: float | None, regional_areas: bool, conv
     if tris is None or len(tris) == 0:
         return None  # the run itself says why
     x, y = (out["vertices"][:, c][tris] for c in (0, 1))
-    area = 0.5 * np.abs((x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0]))
+    area = 0.5 * np.abs(double_areas(*x.T, *y.T))  # (x, y are gathered copies: double_areas may overwrite them)
     row = (np.asarray(out["triangle_attributes"])[:, 0].astype(np.int64) - 1 if "triangle_attributes" in out
            else np.full(len(tris), -1))
     own = np.where(row >= 0, limits[np.maximum(row, 0)] if limits.size else 0.0, 0.0)

@@ -33,7 +33,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..triangulation import COMMENT, parse_numbers, read_bytes
+from ..triangulation import COMMENT, first_bad_token, parse_numbers, read_bytes
 from ._atomic import _atomic_write
 
 __all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json"]
@@ -395,11 +395,9 @@ def _parse(raw: bytes, path: str, count: int, integer: bool, what: str, first_li
     """The `count` numbers of `raw` (`first_line`: the file's 1-based line of `raw`'s first byte, for messages)."""
     vals = parse_numbers(raw, path, integer=integer, first_line=first_line)
     if integer and vals.dtype != np.int64:  # a token NumPy's int64 parser refused: find it (error path only)
-        for token in re.finditer(rb"\S+", raw):  # (`raw` holds no comments: newlines count the lines)
-            if not _INTEGER.fullmatch(token.group()):
-                line = first_line + raw.count(b"\n", 0, token.start())
-                bad = token.group().decode("ascii", errors="replace")
-                raise ValueError(f"{path}: line {line}: {what} must be integers, got {bad!r}")
+        bad = first_bad_token(raw, _INTEGER.fullmatch, first_line)  # (`raw` holds no comments)
+        if bad is not None:
+            raise ValueError(f"{path}: line {bad[0]}: {what} must be integers, got {bad[1]!r}")
         raise ValueError(f"{path}: {what} must be integers")
     if vals.size != count:
         raise ValueError(f"{path}: expected {count} numbers in the {what}, parsed {vals.size}")

@@ -51,12 +51,22 @@ def parse_numbers(raw: bytes, path: str, integer: bool = False, first_line: int 
                 return np.fromstring(raw, dtype=dtype, sep=" ")
         except (ValueError, DeprecationWarning):
             pass
-    for token in re.finditer(rb"\S+", raw):  # (comments removed above keep their newlines: lines still count)
-        if not _is_number(token.group()):
-            line = first_line + raw.count(b"\n", 0, token.start())
-            bad = token.group().decode("ascii", errors="replace")
-            raise ValueError(f"{path}: line {line}: not a number: {bad!r}")
+    bad = first_bad_token(raw, _is_number, first_line)  # (comments removed above keep their newlines)
+    if bad is not None:
+        raise ValueError(f"{path}: line {bad[0]}: not a number: {bad[1]!r}")
     return np.array(raw.split(), dtype=np.float64)  # np.fromstring refuses something float() accepts
+
+
+def first_bad_token(raw: bytes, accept, first_line: int = 1) -> tuple[int, str] | None:
+    """`(line, token)` of the first whitespace-separated token of `raw` that `accept(bytes)` refuses, or None.
+
+    `line` is 1-based, counted from `first_line` (the file's line of `raw`'s
+    first byte). For error messages: a scan in Python, token by token.
+    """
+    for token in re.finditer(rb"\S+", raw):
+        if not accept(token.group()):
+            return first_line + raw.count(b"\n", 0, token.start()), token.group().decode("ascii", errors="replace")
+    return None
 
 
 def line_of_number(path: str, k: int) -> int:
