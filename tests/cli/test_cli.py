@@ -311,6 +311,18 @@ def test_subprocess_background_read(tmp_path, points):
     assert r.stderr == f"lepp: error: {tmp_path / 'bad.node'}: {' '.join(str(e.value).split())}\n"
 
 
+def test_subprocess_random_vertex_text_beside(tmp_path):
+    """`--random`: the vertex lines formatted by a forked child (threshold 0) or here give the same file."""
+    cmd = _lepp_command() + ["mesh", "-q", "--random", "700", "--seed", "3"]
+    for name, threshold in (("child.off", "0"), ("here.off", "1e12")):
+        r = subprocess.run(cmd + ["-o", str(tmp_path / name)], env={**os.environ, "LEPP_BACKGROUND_READ_MIN": threshold},
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+    lepp.write_off(tmp_path / "api.off", lepp.mesh(np.random.default_rng(3).random((700, 2))))
+    assert (tmp_path / "child.off").read_bytes() == (tmp_path / "here.off").read_bytes() \
+        == (tmp_path / "api.off").read_bytes()
+
+
 def test_background_read_header_and_fallback(tmp_path, points):
     """In this process (JAX already running) the files are read here; headers parse with comments."""
     # internals: the header peek and the reader of the forked background read have no public name

@@ -83,6 +83,56 @@ def test_from_points_unknown_method():
         lepp.Triangulation.from_points(np.random.default_rng(0).random((5, 2)), method="qhull")
 
 
+def _point_sets():
+    """Points for the from_points checks: uniform, a shuffled grid (cocircular quadruples, equal x), clusters."""
+    rng = np.random.default_rng(11)
+    grid = np.stack(np.meshgrid(np.arange(60.0), np.arange(50.0)), axis=-1).reshape(-1, 2)
+    clusters = np.concatenate([c + 1e-3 * rng.random((400, 2)) for c in rng.random((8, 2))])
+    clusters[::5, 0] = np.round(clusters[::5, 0], 3)  # many equal x
+    return {"uniform": rng.random((3000, 2)), "grid": rng.permutation(grid), "clusters": clusters}
+
+
+@pytest.mark.parametrize("name", ["uniform", "grid", "clusters"])
+def test_from_points_slab_order_changes_nothing(monkeypatch, name):
+    """Triangle given the points in `slab_order` (then mapped back) makes the very same arrays."""
+    from lepp._accel import _order
+
+    pts = _point_sets()[name]
+    out = []
+    for threshold in (1 << 62, 1):
+        monkeypatch.setattr(_order, "SLAB_ORDER_MIN_POINTS", threshold)
+        out.append(lepp.Triangulation.from_points(pts))
+    check_valid(out[0], pts)
+    for field in ("triangles", "twins"):
+        np.testing.assert_array_equal(getattr(out[0], field), getattr(out[1], field))
+    dup = pts.copy()
+    dup[len(pts) // 2] = dup[7]
+    messages = []
+    for threshold in (1 << 62, 1):
+        monkeypatch.setattr(_order, "SLAB_ORDER_MIN_POINTS", threshold)
+        with pytest.raises(ValueError, match="duplicate points") as e:
+            lepp.Triangulation.from_points(dup)
+        messages.append(str(e.value))
+    assert messages[0] == messages[1]
+
+
+@pytest.mark.parametrize("name", ["uniform", "grid", "clusters"])
+@pytest.mark.parametrize("threshold", [1, 1 << 62])
+def test_from_points_trusts_triangle_as_from_arrays_would(monkeypatch, name, threshold):
+    """from_points skips the checks Triangle's exact output passes: the checked path gives the same arrays."""
+    import triangle as tr
+    from lepp._accel import THREAD_MIN_WORK
+
+    monkeypatch.setitem(THREAD_MIN_WORK, "twins from neighbours", threshold)  # two halves, or one pass
+    pts = _point_sets()[name]
+    got = lepp.Triangulation.from_points(pts)
+    out = tr.triangulate({"vertices": pts}, "nQ")
+    checked = lepp.Triangulation.from_arrays(pts, out["triangles"], out["neighbors"])
+    check_valid(got, pts)
+    for field in ("triangles", "twins", "valid", "constrained"):
+        np.testing.assert_array_equal(getattr(got, field), getattr(checked, field))
+
+
 # --- from_arrays ---------------------------------------------------------
 
 

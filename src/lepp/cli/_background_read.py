@@ -1,4 +1,4 @@
-"""Reading Triangle's `.node`/`.ele` files in a child process while this one gets ready.
+"""Reading Triangle's `.node`/`.ele` files (or formatting OFF vertex lines) in a child process while this one works.
 
 `lepp mesh` on large Triangle files spends about as long parsing and
 validating them (NumPy, one core) as it spends, in a fresh process, tracing
@@ -33,7 +33,7 @@ import numpy as np
 
 from ..triangulation import COMMENT, Triangulation
 
-__all__ = ["read_triangle_files", "VertexText"]
+__all__ = ["read_triangle_files", "vertex_text_beside", "VertexText"]
 
 _DEFAULT_MIN_TRIANGLES = 100_000
 
@@ -220,16 +220,48 @@ def _child_main(w: int, node: str, ele: str, shared: mmap.mmap, sizes, text: mma
         _send(w, b"fallback")
         return
     _send(w, b"ok")
-    if text is None:
-        return
+    if text is not None:
+        _format_vertex_lines(w, tri.points, text)
+
+
+def _format_vertex_lines(w: int, points: np.ndarray, text: mmap.mmap) -> None:
+    """In a child: the OFF vertex lines of `points` into `text`, then the message `text:LENGTH` (or `fallback`)."""
     from ..io import off_vertex_chunks
 
     n = 0
     try:
-        for chunk in off_vertex_chunks(tri.points):
+        for chunk in off_vertex_chunks(points):
             text[n : n + len(chunk)] = chunk
             n += len(chunk)
     except BaseException:
         _send(w, b"fallback")
         return
     _send(w, b"text:%d" % n)
+
+
+def vertex_text_beside(points: np.ndarray, *, fork: bool = False) -> VertexText:
+    """The OFF vertex lines of `points` `(V, 2)` float64, formatted by a forked child while this process goes on.
+
+    For `lepp mesh --random`: the child formats while this process
+    triangulates (Triangle holds the GIL, so a thread could not). The same
+    conditions as `read_triangle_files` (Linux, the `lepp` program's own
+    process, before any JAX computation, from `min_triangles` triangles,
+    counted as `2 V`); otherwise, or if the child fails, `result()` is None
+    and the caller formats the lines itself.
+    """
+    if 2 * points.shape[0] < max(_min_triangles(), 1) or not _can_fork(fork):
+        return VertexText(None, None)
+    try:
+        text = mmap.mmap(-1, max(_LINE_BYTES * points.shape[0], 1))  # anonymous, shared with the child
+    except (OSError, OverflowError, ValueError):
+        return VertexText(None, None)
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # child: format, hand the length over, leave without any teardown
+        try:
+            os.close(r)
+            _format_vertex_lines(w, points, text)
+        finally:
+            os._exit(0)
+    os.close(w)
+    return VertexText(_Child(pid, r), text)

@@ -228,7 +228,8 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
 
     `warm_up(T, V)`, if given, runs while large Triangle `.node`/`.ele` files
     are read by a child process (`lepp.cli._background_read`); it may not run.
-    With `vertex_text` that child then formats the OFF vertex lines, and
+    With `vertex_text` that child then formats the OFF vertex lines (for
+    `--random`, a child formats them while this process meshes), and
     `args.vertex_text` holds its `VertexText` (None for other inputs).
     """
     import numpy as np
@@ -240,6 +241,10 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
     options = input_domain_options(args, args.input)  # CLIError unless INPUT is a .poly, if any is set
     if args.random is not None:
         pts = np.random.default_rng(args.seed).random((args.random, 2))
+        if vertex_text:
+            from ._background_read import vertex_text_beside
+
+            args.vertex_text = vertex_text_beside(pts, fork=getattr(args, "own_process", False))
         return pts, {"input": None, "random": args.random, "seed": args.seed, "triangulation": args.triangulator}
     path = args.input
     from ..io import read_input

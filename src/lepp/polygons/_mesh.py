@@ -16,7 +16,7 @@ import numpy as np
 from ..analysis import decide_longest, labels_and_regions
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import is_frontier, per_half_edge
-from ..triangulation import Triangulation, fine_bucket_size, normalization_exponent, scaled
+from ..triangulation import Triangulation, fine_bucket_size, normalization_exponent, scaled, used_points
 from ._boundary import tree_walk
 from ._csr import CSRPolygons
 from ._polylla import PolyllaFixes, polylla_fields
@@ -105,9 +105,8 @@ class PolygonMesh(CSRPolygons):
         """The mesh's headline numbers (the paper's Table 1 columns)."""
         tri = self.triangulation
         valid = np.asarray(tri.valid)
-        used = np.bincount(np.asarray(tri.triangles)[valid].reshape(-1), minlength=tri.num_points) > 0
         return {
-            "vertices": int(used.sum()),  # padding points are not counted
+            "vertices": int(used_points(np.asarray(tri.triangles), tri.num_points, valid).sum()),  # padding points are not counted
             "triangles": int(valid.sum()),
             "terminal_edge_regions": self.num_regions,
             "barrier_edge_tips": self.num_tips,

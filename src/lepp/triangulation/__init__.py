@@ -30,12 +30,21 @@ from ._triangle_files import (
     read_node,
     read_numbers,
 )
-from ._triangulation import Triangulation, as_points, bucket_size, build_twins, double_areas, fine_bucket_size
+from ._triangulation import (
+    Triangulation,
+    as_points,
+    bucket_size,
+    build_twins,
+    double_areas,
+    fine_bucket_size,
+    used_points,
+)
 
 __all__ = [
     "Triangulation",
     "as_points",
     "double_areas",
+    "used_points",
     "COMMENT",
     "build_twins",
     "bucket_size",

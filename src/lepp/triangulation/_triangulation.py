@@ -20,7 +20,7 @@ from typing import Literal
 import jax
 import numpy as np
 
-from .._accel import Beside, aligned_copy, aligned_empty, blocks, halves, padded, side_by_side
+from .._accel import Beside, aligned_copy, aligned_empty, blocks, halves, padded, side_by_side, slab_order
 from ._exact import fix_orientations, normalization_exponent, normalized_points, scaled
 from ._half_edges import next_half_edge, prev_half_edge
 
@@ -58,16 +58,33 @@ def _geometry(pts: np.ndarray) -> np.ndarray:
 
 
 def _check_not_collinear(pts: np.ndarray) -> None:
-    dx = pts[:, 0].astype(np.float64) - float(pts[0, 0])
-    dy = pts[:, 1].astype(np.float64) - float(pts[0, 1])
-    far = int(np.argmax(dx * dx + dy * dy))
-    fx, fy = dx[far], dy[far]
+    """Raise `ValueError` if the points coincide or lie on one line (to `1e-14` of their extent squared).
+
+    The line runs from the first point to the one farthest from it; passes
+    in blocks (`lepp._accel.blocks`), and the second stops at the first block
+    with a point off the line (the usual case: the first one).
+    """
+    x0, y0 = float(pts[0, 0]), float(pts[0, 1])
+
+    def offsets(s):
+        return pts[s, 0].astype(np.float64) - x0, pts[s, 1].astype(np.float64) - y0
+
+    far, far_d2, scale = 0, -1.0, 0.0
+    for s in blocks(pts.shape[0]):
+        dx, dy = offsets(s)
+        d2 = dx * dx + dy * dy
+        i = int(np.argmax(d2))
+        if d2[i] > far_d2:
+            far, far_d2 = s.start + i, float(d2[i])
+        scale = max(scale, float(np.abs(dx).max()), float(np.abs(dy).max()))
+    fx, fy = float(pts[far, 0]) - x0, float(pts[far, 1]) - y0
     if fx == 0 and fy == 0:
         raise ValueError("all points coincide: cannot triangulate")
-    cross = dx * fy - dy * fx
-    scale = max(np.abs(dx).max(), np.abs(dy).max()) ** 2
-    if np.abs(cross).max() <= 1e-14 * scale:
-        raise ValueError("all points are collinear: cannot triangulate")
+    for s in blocks(pts.shape[0]):
+        dx, dy = offsets(s)
+        if np.abs(dx * fy - dy * fx).max() > 1e-14 * scale**2:
+            return
+    raise ValueError("all points are collinear: cannot triangulate")
 
 
 def _check_unique(pts: np.ndarray) -> None:
@@ -93,6 +110,20 @@ def _check_point_set(pts: np.ndarray) -> None:
     _check_not_collinear(pts)
 
 
+def used_points(triangles: np.ndarray, num_points: int, valid: np.ndarray | None = None) -> np.ndarray:
+    """`(V,)` bool: True for the points that are a corner of some (valid) triangle (host).
+
+    `triangles` `(T, 3)` indices in `[0, num_points)`; `valid` `(T,)` bool or
+    None (all). Marked in blocks (`lepp._accel.blocks`), without the `(3T,)`
+    copies a mask and a bincount would make.
+    """
+    used = np.zeros(num_points, dtype=bool)
+    for s in blocks(triangles.shape[0]):
+        t = triangles[s] if valid is None else triangles[s][valid[s]]
+        used[t.reshape(-1)] = True
+    return used
+
+
 def _check_all_used(pts: np.ndarray, tris: np.ndarray, neighbors: np.ndarray, method: str) -> None:
     """Raise `ValueError` if some point is not a vertex of the Delaunay triangulation.
 
@@ -104,7 +135,7 @@ def _check_all_used(pts: np.ndarray, tris: np.ndarray, neighbors: np.ndarray, me
     V = pts.shape[0]
     if tris.shape[0] + np.count_nonzero(np.asarray(neighbors) < 0) + 2 == 2 * V:
         return
-    used = np.bincount(np.asarray(tris).reshape(-1), minlength=V) > 0
+    used = used_points(np.asarray(tris), V)
     if used.all():
         return
     _check_unique(pts)  # names the duplicates, the usual cause
@@ -125,11 +156,14 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
     if method == "triangle":
         import triangle as tr
 
-        out = tr.triangulate({"vertices": p64}, "nQ")
+        order = slab_order(p64[:, 0])  # the same triangles, sooner (lepp._accel._order)
+        out = tr.triangulate({"vertices": p64 if order is None else p64.take(order, axis=0)}, "nQ")
         if out["vertices"].shape[0] != pts.shape[0]:
             raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
-        _check_all_used(pts, out["triangles"], out["neighbors"], method)
-        return out["triangles"], out["neighbors"]
+        tris = out["triangles"] if order is None else order.take(out["triangles"])
+        del out["vertices"], order
+        _check_all_used(pts, tris, out["neighbors"], method)
+        return tris, out["neighbors"]
     if method == "scipy":
         from scipy.spatial import Delaunay
 
@@ -341,13 +375,15 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
 _OPPOSITE = [2, 0, 1]
 
 
-def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np.ndarray:
+def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, split: bool = False) -> np.ndarray:
     """Twins from Triangle/Qhull-style neighbours (`neighbors[t, j]` is opposite vertex j).
 
     `neighbors` refers to the triangles *before* orientation was fixed; `flipped`
     marks the triangles whose vertices 1 and 2 were swapped. Raises `ValueError`
     if the neighbours are inconsistent with the triangles. Returns `(3T,)`
-    int32 with the sentinel `3T` on boundary half-edges.
+    int32 with the sentinel `3T` on boundary half-edges. `split`: in two
+    threads, each over half of the triangles (`lepp._accel.halves`, place
+    `"twins from neighbours"`), for a caller that runs nothing beside it.
     """
     T = tris.shape[0]
     nb = np.asarray(neighbors)
@@ -361,26 +397,39 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray) -> np
     nh = 3 * T
     corners = [np.ascontiguousarray(tris[:, c]) for c in range(3)]
     tw = aligned_empty(nh, np.int32)
-    consistent = True
-    for s in blocks(T):
-        # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
-        # twin starts at the end b in the neighbour n: find b among n's vertices.
-        # With the involution check below this also proves that the twin ends
-        # at the start of h (its own twin is h), so no further check is needed.
-        nbh = nb[s][:, _OPPOSITE]
-        inner = nbh >= 0
-        n = np.where(inner, nbh, 0).astype(np.intp)
-        b = tris[s][:, [1, 2, 0]]
-        e1 = corners[1].take(n) == b
-        e2 = corners[2].take(n) == b
-        consistent &= bool(((corners[0].take(n) == b) | e1 | e2 | ~inner).all())
-        twin = 3 * n + e1 + 2 * e2
-        tw[3 * s.start:3 * s.stop] = np.where(inner, twin, nh).reshape(-1)
-    for s in blocks(nh):
-        t = tw[s]
-        h = np.arange(s.start, s.stop)
-        inner = t < nh
-        consistent &= bool((tw.take(t[inner].astype(np.intp)) == h[inner]).all())
+
+    def twins_of_rows(part: slice) -> bool:  # writes tw for triangles `part`; False if inconsistent
+        consistent = True
+        for s in blocks(part.stop - part.start):
+            s = slice(part.start + s.start, part.start + s.stop)
+            # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
+            # twin starts at the end b in the neighbour n: find b among n's vertices.
+            # With the involution check below this also proves that the twin ends
+            # at the start of h (its own twin is h), so no further check is needed.
+            nbh = nb[s][:, _OPPOSITE]
+            inner = nbh >= 0
+            n = np.where(inner, nbh, 0).astype(np.intp)
+            b = tris[s][:, [1, 2, 0]]
+            e1 = corners[1].take(n) == b
+            e2 = corners[2].take(n) == b
+            consistent &= bool(((corners[0].take(n) == b) | e1 | e2 | ~inner).all())
+            twin = 3 * n + e1 + 2 * e2
+            tw[3 * s.start:3 * s.stop] = np.where(inner, twin, nh).reshape(-1)
+        return consistent
+
+    def involution(part: slice) -> bool:  # the twin of every inner half-edge in `part` has it as its twin
+        consistent = True
+        for s in blocks(part.stop - part.start):
+            s = slice(part.start + s.start, part.start + s.stop)
+            t = tw[s]
+            h = np.arange(s.start, s.stop)
+            inner = t < nh
+            consistent &= bool((tw.take(t[inner].astype(np.intp)) == h[inner]).all())
+        return consistent
+
+    parts = halves(T, "twins from neighbours") if split else [slice(0, T)]
+    consistent = all(side_by_side([lambda p=p: twins_of_rows(p) for p in parts]))
+    consistent &= all(side_by_side([lambda p=p: involution(slice(3 * p.start, 3 * p.stop)) for p in parts]))
     if not consistent:
         _explain_bad_neighbors(tris, nb)
     return tw
@@ -675,7 +724,15 @@ class Triangulation:
         geo = _geometry(pts)
         _check_point_set(geo)
         tris, nb = _delaunay(geo, method)
-        return cls._from_checked_points(pts, geo, tris, nb, False, reorder)
+        if method != "triangle":  # Qhull's simplices may turn either way: orient and check them
+            return cls._from_checked_points(pts, geo, tris, nb, False, reorder)
+        # Triangle decides with exact predicates: its triangles turn counter-clockwise and make a disk,
+        # which the checks of `from_arrays` would only confirm (its neighbours are still checked)
+        tris = aligned_copy(tris, np.int32)
+        T = tris.shape[0]
+        twins = twins_from_neighbors(tris, nb, np.zeros(T, dtype=bool), split=True)
+        tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+        return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
 
     @classmethod
     def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
@@ -734,9 +791,10 @@ class Triangulation:
         nh, nh_pad = 3 * num_triangles, 3 * self.num_triangles
         if (num_triangles, num_points) == (self.num_triangles, self.num_points):
             return self
-        tw = np.asarray(self.twins)[:nh]
+        tw = np.array(self.twins[:nh], dtype=np.int32)
+        np.putmask(tw, tw == nh_pad, nh)
         return Triangulation(np.asarray(self.points)[:num_points], np.asarray(self.triangles)[:num_triangles],
-                             np.where(tw == nh_pad, nh, tw).astype(np.int32), np.asarray(self.valid)[:num_triangles],
+                             tw, np.asarray(self.valid)[:num_triangles],
                              np.asarray(self.constrained)[:nh])
 
     def with_constraints(self, segments) -> "Triangulation":
