@@ -10,8 +10,9 @@ Rows (each measured in this run, on this machine; medians of `--repeats`):
 - `arrays -> polygons`: `Triangulation.from_arrays(points, triangles)` then
   `lepp.mesh`, warm (compiled), uniform points in the unit square, Triangle's
   triangles (the C++ reference's "half-edge build + labelling + traversal +
-  repair"); then the same with NumPy's transparent huge pages off (what
-  `NUMPY_MADVISE_HUGEPAGE=0` does);
+  repair"); the same from Triangle's neighbours with `trusted=True` (what
+  the reference is given: Triangle's `.neigh`, no checks); then the same
+  with NumPy's transparent huge pages off (what `NUMPY_MADVISE_HUGEPAGE=0` does);
 - `lepp.mesh 1e5` and `1e6` and their ratio (linear growth), with Triangle's
   triangle order and with `reorder=True` (Morton order);
 - `command .node/.ele -> OFF`: the whole `lepp mesh` process on Triangle's
@@ -86,9 +87,12 @@ def main() -> None:
     rows = []
 
     pts = np.random.default_rng(0).random((n, 2))
-    tris = tr.triangulate({"vertices": pts}, "Q")["triangles"]
+    out = tr.triangulate({"vertices": pts}, "Qn")
+    tris, nb = out["triangles"], out["neighbors"]
     a2p = median_of(lambda: lepp.mesh(lepp.Triangulation.from_arrays(pts, tris)), args.repeats)
     rows.append((f"arrays -> polygons, {n:.0e} points (warm)", a2p, "<= 0.45 (C++ reference 0.64)"))
+    a2p = median_of(lambda: lepp.mesh(lepp.Triangulation.from_arrays(pts, tris, nb, trusted=True)), args.repeats)
+    rows.append(("  the same, Triangle's neighbours, trusted=True", a2p, "(no orientation or overlap checks)"))
     from lepp._accel import huge_pages  # what NUMPY_MADVISE_HUGEPAGE=0 does, in this process
 
     if huge_pages(False):

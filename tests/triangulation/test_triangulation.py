@@ -155,6 +155,35 @@ def test_from_arrays_with_and_without_neighbors(source):
     assert a.valid.all() and not a.constrained.any()
 
 
+@pytest.mark.parametrize("neighbors", [False, True])
+@pytest.mark.parametrize("reorder", [False, True])
+def test_from_arrays_trusted_gives_the_checked_arrays(neighbors, reorder):
+    """`trusted=True` skips the orientation and embedding checks only: same arrays on valid input."""
+    import triangle as tr
+
+    pts = np.random.default_rng(12).random((2500, 2))
+    out = tr.triangulate({"vertices": pts}, "nQ")
+    nb = out["neighbors"] if neighbors else None
+    a = lepp.Triangulation.from_arrays(pts, out["triangles"], nb, reorder=reorder)
+    b = lepp.Triangulation.from_arrays(pts, out["triangles"], nb, reorder=reorder, trusted=True)
+    check_valid(b, pts)
+    for field in ("triangles", "twins", "valid", "constrained"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    # what it still checks: indices, repeated vertices, neighbours, edges shared by three triangles
+    with pytest.raises(ValueError, match="out of range"):
+        lepp.Triangulation.from_arrays(pts, out["triangles"] + 1, trusted=True)
+    with pytest.raises(ValueError, match="repeat a vertex"):
+        lepp.Triangulation.from_arrays(pts, [[0, 0, 1]], trusted=True)
+    if neighbors:
+        bad = out["neighbors"].copy()
+        bad[0, bad[0] >= 0] = (bad[0, bad[0] >= 0] + 1) % len(bad)
+        with pytest.raises(ValueError, match="neighbo"):
+            lepp.Triangulation.from_arrays(pts, out["triangles"], bad, trusted=True)
+    else:
+        with pytest.raises(ValueError, match="more than two triangles"):
+            lepp.Triangulation.from_arrays(pts, np.concatenate([out["triangles"], out["triangles"][:1]]), trusted=True)
+
+
 @pytest.mark.parametrize("threaded", [False, True])
 def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threaded):
     """Twins by the packed uint64 sort and by the argsort fallback (ids too large to pack), linked

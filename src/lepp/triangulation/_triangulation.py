@@ -599,6 +599,11 @@ def _segments_cross(p, a, b, c, d) -> None:
         )
 
 
+def _reordered(tri: "Triangulation", reorder: bool) -> "Triangulation":
+    """`tri` with its triangles in Morton order (`reorder`), or itself."""
+    return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
+
+
 @jax.tree_util.register_dataclass
 @dataclasses.dataclass(frozen=True)
 class Triangulation:
@@ -641,7 +646,8 @@ class Triangulation:
     # -- builders ----------------------------------------------------------
     @classmethod
     def from_arrays(
-        cls, points, triangles, neighbors=None, *, check_overlap: bool = True, reorder: bool = False
+        cls, points, triangles, neighbors=None, *, check_overlap: bool = True, reorder: bool = False,
+        trusted: bool = False,
     ) -> "Triangulation":
         """Build from arrays the user already has.
 
@@ -660,6 +666,14 @@ class Triangulation:
         - `reorder`: renumber the triangles along a Z-order curve
           (`morton_permutation`), which speeds the kernels up on triangles
           given in random order (docs/performance.md). Points keep their order.
+        - `trusted`: the caller vouches that the triangles turn
+          counter-clockwise and form an embedded, manifold triangulation (as
+          Triangle's output and lepp's own do): the orientation scan and the
+          overlap and manifold checks are skipped (`check_overlap` is then
+          ignored). Coordinates, indices and neighbours are still checked, and
+          twins by sorting still reject an edge shared by three triangles or
+          twice in one direction; a false claim gives a wrong mesh or a
+          `MeshError` later, not a `ValueError` here.
 
         Raises `ValueError` for non-finite coordinates, fewer than 3 points,
         indices out of range, repeated or collinear triangle vertices, an edge
@@ -667,7 +681,20 @@ class Triangulation:
         neighbours and non-manifold vertices.
         """
         pts = as_points(points)
+        if trusted:
+            return cls._trusted(pts, _as_triangles(triangles, pts.shape[0]), neighbors, reorder)
         return cls._from_checked_points(pts, _geometry(pts), triangles, neighbors, check_overlap, reorder)
+
+    @classmethod
+    def _trusted(cls, pts, tris: np.ndarray, neighbors, reorder: bool) -> "Triangulation":
+        """A triangulation of counter-clockwise, embedded, manifold `(T, 3)` int32 `tris`: only the twins are made."""
+        T = tris.shape[0]
+        if neighbors is None:
+            twins = build_twins(tris, pts.shape[0])
+        else:
+            twins = twins_from_neighbors(tris, neighbors, np.zeros(T, dtype=bool), split=True)
+        tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+        return _reordered(tri, reorder)
 
     @classmethod
     def _from_checked_points(cls, pts, geo, triangles, neighbors, check_overlap: bool, reorder: bool):
@@ -700,7 +727,7 @@ class Triangulation:
         if check_overlap:
             _check_embedded(geo, tris, twins, crossings)
         tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
-        return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
+        return _reordered(tri, reorder)
 
     @classmethod
     def from_points(
@@ -728,11 +755,7 @@ class Triangulation:
             return cls._from_checked_points(pts, geo, tris, nb, False, reorder)
         # Triangle decides with exact predicates: its triangles turn counter-clockwise and make a disk,
         # which the checks of `from_arrays` would only confirm (its neighbours are still checked)
-        tris = aligned_copy(tris, np.int32)
-        T = tris.shape[0]
-        twins = twins_from_neighbors(tris, nb, np.zeros(T, dtype=bool), split=True)
-        tri = cls(pts, tris, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
-        return tri.permute_triangles(tri.morton_permutation()) if reorder else tri
+        return cls._trusted(pts, aligned_copy(tris, np.int32), nb, reorder)
 
     @classmethod
     def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
