@@ -20,10 +20,10 @@ __all__ = ["THREAD_MIN_WORK", "threads_pay_off", "halves", "Beside", "side_by_si
 #: thread pays for itself (measured in docs/performance.md, "Threads"). Keys
 #: name the places: `Triangulation.from_arrays` building twins beside its
 #: corner scan (triangles), linking the twin pairs in two halves
-#: (triangles), twins from Triangle's neighbours in two halves when
-#: `from_points` trusts Triangle's output (triangles), and the boundary tree walk in two halves (polygons). Each
-#: saves 19-26 % of its phase at 1e6 points (docs/performance.md); the
-#: repair's two threads saved under 10 % and were removed.
+#: (triangles), twins from neighbours in two halves on the trusted path
+#: (`from_points`, `trusted=True`; triangles), and the boundary tree walk in
+#: two halves (polygons). Each saves 19-43 % of its phase at 1e6 points
+#: (docs/performance.md); the repair's two threads saved under 10 % and were removed.
 THREAD_MIN_WORK = {
     "twins": 1 << 15,
     "twin links": 1 << 15,
