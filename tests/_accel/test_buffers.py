@@ -1,4 +1,6 @@
-"""`lepp._accel`'s memory devices: huge pages."""
+"""`lepp._accel`'s memory devices: huge pages, blocks."""
+
+import numpy as np
 
 
 def test_huge_pages_follow_the_environment_first(monkeypatch):
@@ -15,3 +17,13 @@ def test_huge_pages_follow_the_environment_first(monkeypatch):
         assert huge_pages(True) and _set_madvise_hugepage(True)
     finally:
         _set_madvise_hugepage(before)
+
+
+def test_blocks_cover_the_range_once():
+    from lepp._accel import blocks
+
+    for n, size, start in ((0, 4, 0), (10, 4, 0), (10, 4, 3), (10, 4, 10), (9, 3, 0)):
+        parts = blocks(n, size, start=start)
+        covered = np.concatenate([np.arange(s.start, s.stop) for s in parts]) if parts else np.zeros(0, int)
+        np.testing.assert_array_equal(covered, np.arange(start, n))
+        assert all(0 < s.stop - s.start <= size for s in parts)

@@ -31,9 +31,9 @@ __all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_p
 BLOCK = 1 << 16
 
 
-def blocks(n: int, size: int = BLOCK) -> list[slice]:
-    """`range(n)` as consecutive slices of `size` items (the last one shorter; none for `n = 0`)."""
-    return [slice(s, min(s + size, n)) for s in range(0, n, size)]
+def blocks(n: int, size: int = BLOCK, *, start: int = 0) -> list[slice]:
+    """`range(start, n)` as consecutive slices of `size` items (the last one shorter; none if empty)."""
+    return [slice(s, min(s + size, n)) for s in range(start, n, size)]
 
 
 #: From this many points the `lepp` program lets NumPy use huge pages: there the 4 kB page faults of

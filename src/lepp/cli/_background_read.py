@@ -57,6 +57,11 @@ def _can_fork(fork: bool) -> bool:
     return fork and sys.platform.startswith("linux") and hasattr(os, "fork")
 
 
+def _child_pays_off(triangles: int, fork: bool) -> bool:
+    """Whether a child may be forked (`_can_fork`) and the input has at least `min_triangles` triangles."""
+    return triangles >= max(_min_triangles(), 1) and _can_fork(fork)
+
+
 def _min_triangles() -> int:
     try:
         return int(float(os.environ.get("LEPP_BACKGROUND_READ_MIN", _DEFAULT_MIN_TRIANGLES)))
@@ -99,6 +104,20 @@ class _Child:
             os.waitpid(self.pid, 0)
         except OSError:
             pass
+
+
+def _fork(run: Callable[[int], None]) -> _Child:
+    """A forked child that runs `run(w)` (`w`: its end of the message pipe) and leaves without any teardown."""
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            os.close(r)
+            run(w)
+        finally:
+            os._exit(0)
+    os.close(w)
+    return _Child(pid, r)
 
 
 def _send(fd: int, payload: bytes) -> None:
@@ -156,7 +175,7 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     when no child formatted the text).
     """
     hn, he = _header(node, 4), _header(ele, 3)
-    if work is None or hn is None or he is None or he[0] < max(_min_triangles(), 1) or not _can_fork(fork):
+    if work is None or hn is None or he is None or not _child_pays_off(he[0], fork):
         return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
     V, T = hn[0], he[0]
     sizes = (16 * V, 12 * T, 12 * T)  # points (V, 2) float64, triangles (T, 3) int32, twins (3T,) int32
@@ -165,16 +184,7 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
         text = mmap.mmap(-1, max(_LINE_BYTES * V, 1)) if vertex_text else None
     except (OSError, OverflowError, ValueError):  # absurd header: let the plain reader explain
         return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # child: read, validate, hand the arrays over, leave without any teardown
-        try:
-            os.close(r)
-            _child_main(w, node, ele, shared, sizes, text)
-        finally:
-            os._exit(0)
-    os.close(w)
-    child = _Child(pid, r)
+    child = _fork(lambda w: _child_main(w, node, ele, shared, sizes, text))  # read, validate, hand over
     try:
         try:
             work(T, V)
@@ -249,19 +259,10 @@ def vertex_text_beside(points: np.ndarray, *, fork: bool = False) -> VertexText:
     counted as `2 V`); otherwise, or if the child fails, `result()` is None
     and the caller formats the lines itself.
     """
-    if 2 * points.shape[0] < max(_min_triangles(), 1) or not _can_fork(fork):
+    if not _child_pays_off(2 * points.shape[0], fork):
         return VertexText(None, None)
     try:
         text = mmap.mmap(-1, max(_LINE_BYTES * points.shape[0], 1))  # anonymous, shared with the child
     except (OSError, OverflowError, ValueError):
         return VertexText(None, None)
-    r, w = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # child: format, hand the length over, leave without any teardown
-        try:
-            os.close(r)
-            _format_vertex_lines(w, points, text)
-        finally:
-            os._exit(0)
-    os.close(w)
-    return VertexText(_Child(pid, r), text)
+    return VertexText(_fork(lambda w: _format_vertex_lines(w, points, text)), text)

@@ -400,8 +400,7 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, sp
 
     def twins_of_rows(part: slice) -> bool:  # writes tw for triangles `part`; False if inconsistent
         consistent = True
-        for s in blocks(part.stop - part.start):
-            s = slice(part.start + s.start, part.start + s.stop)
+        for s in blocks(part.stop, start=part.start):
             # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
             # twin starts at the end b in the neighbour n: find b among n's vertices.
             # With the involution check below this also proves that the twin ends
@@ -419,8 +418,7 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, sp
 
     def involution(part: slice) -> bool:  # the twin of every inner half-edge in `part` has it as its twin
         consistent = True
-        for s in blocks(part.stop - part.start):
-            s = slice(part.start + s.start, part.start + s.stop)
+        for s in blocks(part.stop, start=part.start):
             t = tw[s]
             h = np.arange(s.start, s.stop)
             inner = t < nh
