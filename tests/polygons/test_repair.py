@@ -111,9 +111,16 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     for h in np.flatnonzero(frontier[: 3 * T]):
         fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
     twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
-    vertices, start, boundary = _repair.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles))
+    vertices, start, boundary = _repair.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles),
+                                                         corner_code, region)
     assert set(twice) <= set(vertices.tolist())
-    expect = (runs[:V] >= 4) | (on_boundary & (runs[:V] >= 3))
+    # expected: a region with two runs (two run starts), or an end of a barrier edge
+    run_regions = {}
+    for h in range(3 * T):
+        if tw[h] is None or region[tw[h] // 3] != region[h // 3]:
+            run_regions.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
+    expect = np.zeros(V, bool)
+    expect[[v for v, r in run_regions.items() if len(set(r)) < len(r)]] = True
     expect[tris.reshape(-1)[np.flatnonzero(barrier)]] = True
     expect[[tris[h // 3, (h % 3 + 1) % 3] for h in np.flatnonzero(barrier)]] = True
     np.testing.assert_array_equal(vertices, np.flatnonzero(expect))

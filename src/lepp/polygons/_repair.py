@@ -179,19 +179,36 @@ def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndar
     return v[order].astype(np.int32), g[order]
 
 
-def pinch_candidates(packed, many, candidates, triangles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pinch_candidates(packed, many, candidates, triangles, code, region) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices where a polygon may touch itself after cuts, one out-half-edge of each, and where they lie.
 
-    Interior vertices with 4 or more run starts, boundary ones with 3 or
-    more (`packed`, `many` from `vertex_runs`), and both ends of every barrier
-    half-edge in `candidates` (see `repair_candidates`). The out-half-edge
-    is the barrier half-edge itself at its origin, else the largest one of
-    the vertex (`vertex_fans` may start anywhere). NumPy arrays; returns
-    `(vertices, start, boundary)`, `(n,)` each.
+    A polygon touches itself at a vertex only where two of its fans meet, and
+    fans of one polygon are fans of one region. Cuts do not make such a pair:
+    the triangles of one run of a region around a vertex are a path of tree
+    links, so the fans that cuts make of one run end in different polygons.
+    So the candidates are the vertices where a region owns two runs (run
+    starts of one region: among the vertices with many runs, `packed` and
+    `many` from `vertex_runs`, by sorting `(vertex, region)` keys of their run
+    starts) and both ends of every barrier half-edge in `candidates` (a
+    barrier edge splits a run into fans of one region without starting a
+    run; see `repair_candidates`). The out-half-edge is the barrier half-edge
+    itself at its origin, else the largest one of the vertex (`vertex_fans`
+    may start anywhere).
+
+    **Arguments:** NumPy or JAX `packed` `(V,)`, `many` `(3T,)` bool,
+    `candidates` `(B,)` int, `triangles` `(T, 3)` int32, `code` `(3T,)` int32
+    `run_code` (`repair_candidates`), `region` `(T,)` int32. **Returns:**
+    `(vertices, start, boundary)`, `(n,)` each. Host, not jittable.
     """
     packed = np.asarray(packed)
     origin = triangles.reshape(-1)
     h = np.flatnonzero(np.asarray(many))
+    runs = h[(np.asarray(code).take(h) & 2) > 0]  # the run starts at the vertices with many runs
+    key = origin.take(runs).astype(np.int64) << 32 | np.asarray(region).take(runs // 3)
+    key.sort()
+    twice = np.zeros(packed.shape[0], dtype=bool)
+    twice[(key[1:][key[1:] == key[:-1]] >> 32)] = True  # a region with two runs there
+    h = h[twice[origin.take(h)]]
     start = np.full(packed.shape[0], -1, dtype=np.int64)
     start[origin[h]] = h  # increasing h: the last (largest) stays
     g = np.asarray(candidates, dtype=np.int64)
@@ -245,7 +262,8 @@ def triangle_areas_of(points, triangles, idx) -> np.ndarray:
     the x and y columns of all `V`), then `double_areas` does the arithmetic
     of `_signed_double_areas`, bit for bit.
     """
-    c = np.asarray(points).take(np.asarray(triangles)[idx].reshape(-1), axis=0)
+    rows = np.asarray(triangles).take(idx, axis=0)  # `take`: 4x faster than fancy indexing of rows
+    c = np.asarray(points).take(rows.reshape(-1), axis=0)
     return double_areas(*(np.ascontiguousarray(c[j::3, d], dtype=np.float64) for d in (0, 1) for j in range(3))) / 2
 
 

@@ -401,19 +401,21 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, sp
     def twins_of_rows(part: slice) -> bool:  # writes tw for triangles `part`; False if inconsistent
         consistent = True
         for s in blocks(part.stop, start=part.start):
-            # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
-            # twin starts at the end b in the neighbour n: find b among n's vertices.
-            # With the involution check below this also proves that the twin ends
-            # at the start of h (its own twin is h), so no further check is needed.
-            nbh = nb[s][:, _OPPOSITE]
-            inner = nbh >= 0
-            n = np.where(inner, nbh, 0).astype(np.intp)
-            b = tris[s][:, [1, 2, 0]]
-            e1 = corners[1].take(n) == b
-            e2 = corners[2].take(n) == b
-            consistent &= bool(((corners[0].take(n) == b) | e1 | e2 | ~inner).all())
-            twin = 3 * n + e1 + 2 * e2
-            tw[3 * s.start:3 * s.stop] = np.where(inner, twin, nh).reshape(-1)
+            for j in range(3):  # one column at a time: 1-D passes (2-D (m, 3) blocks were 4x slower)
+                # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
+                # twin starts at the end b in the neighbour n: find b among n's vertices.
+                # With the involution check below this also proves that the twin ends
+                # at the start of h (its own twin is h), so no further check is needed.
+                n = nb[s, _OPPOSITE[j]].astype(np.intp)  # -1 (no neighbour) reads the last row: masked below
+                b = corners[(j + 1) % 3][s]
+                e1 = corners[1].take(n) == b
+                e2 = corners[2].take(n) == b
+                inner = n >= 0
+                consistent &= bool(((corners[0].take(n) == b) | e1 | e2 | ~inner).all())
+                n *= 3
+                n += e1
+                n += 2 * e2
+                tw[3 * s.start + j:3 * s.stop:3] = np.where(inner, n, nh)
         return consistent
 
     def involution(part: slice) -> bool:  # the twin of every inner half-edge in `part` has it as its twin
