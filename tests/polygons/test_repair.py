@@ -100,7 +100,8 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     on_boundary[[tris[h // 3, h % 3] for h in range(3 * T) if tw[h] is None]] = True
     np.testing.assert_array_equal(code[:V] & 1, on_boundary)
     lots = (runs[:V] >= 4) | (on_boundary & (runs[:V] >= 3))
-    np.testing.assert_array_equal(many[: 3 * T], lots[tris.reshape(-1)])
+    run_start = np.array([tw[h] is None or region[tw[h] // 3] != region[h // 3] for h in range(3 * T)])
+    np.testing.assert_array_equal(many[: 3 * T], lots[tris.reshape(-1)] & run_start)
     # tips among the barrier half-edges' origins
     ptw = np.asarray(p.twins)
     tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
@@ -112,7 +113,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
         fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
     twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
     vertices, start, boundary = _repair.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles),
-                                                         corner_code, region)
+                                                         region)
     assert set(twice) <= set(vertices.tolist())
     # expected: a region with two runs (two run starts), or an end of a barrier edge
     run_regions = {}

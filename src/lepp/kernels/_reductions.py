@@ -138,7 +138,7 @@ def region_vertex_counts(points, triangles, twins, labels, region):
 
 
 def run_code(twins, region):
-    """`(3T,)` int32 `2 * (starts a run) + (boundary half-edge)`, 0 for padding. Jittable.
+    """`(3T,)` int8 `2 * (starts a run) + (boundary half-edge)`, 0 for padding. Jittable.
 
     A corner (out-half-edge) starts a run when its edge is on the boundary or
     has another region across (module docs of `region_vertex_counts`; the
@@ -149,7 +149,7 @@ def run_code(twins, region):
     real = reg_h < region.shape[0]  # padding triangles have region T
     boundary = twins >= nh
     run = real & (boundary | (region[jnp.where(boundary, 0, twins) // 3] != reg_h))
-    return 2 * run.astype(jnp.int32) + (boundary & real).astype(jnp.int32)
+    return (2 * run + (boundary & real)).astype(jnp.int8)  # int8: a quarter of the bytes (repair_candidates 28 -> 21 ms)
 
 
 def many_runs(packed):
@@ -181,7 +181,7 @@ def per_vertex_sums(points, triangles, code):
     Its own jit: fused with `_corner_runs`, the scatter is slower on XLA:CPU
     (docs/performance.md).
     """
-    return jax.ops.segment_sum(code, triangles.reshape(code.shape[0]), num_segments=points.shape[0])
+    return jax.ops.segment_sum(code.astype(jnp.int32), triangles.reshape(code.shape[0]), num_segments=points.shape[0])
 
 
 @jax.jit

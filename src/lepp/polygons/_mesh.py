@@ -266,7 +266,7 @@ def _repair(st: _Stage, repair: Repair):
     final = st.frontier.copy()
     mark_cuts(final, st.twins, rr.cut_half_edges)
     if repair != "none":
-        pinches = pinch_candidates(*runs_j, st.barriers, st.tris, st.device["code"], st.region)
+        pinches = pinch_candidates(*runs_j, st.barriers, st.tris, st.region)
         del runs_j
         rr = separate_remaining(rr, st.barriers, pinches, points, st.tris, st.twins, final, st.region)
     st.device.clear()  # the walk reads the host arrays only: free the device copies before it

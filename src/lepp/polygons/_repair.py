@@ -126,7 +126,7 @@ def repair_candidates(triangles, twins, frontier, region):
     twins, `frontier` `(3T,)` bool (no padding), `region` `(T,)` int32
     (padding `T`).
 
-    **Returns:** `(barrier, code)`: `(3T,)` bool and the `(3T,)` int32
+    **Returns:** `(barrier, code)`: `(3T,)` bool and the `(3T,)` int8
     `run_code` (`2 * run start + boundary`). Jittable.
     """
     nh = twins.shape[0]
@@ -137,17 +137,17 @@ def repair_candidates(triangles, twins, frontier, region):
 
 @functools.partial(jax.jit, static_argnums=0)
 def vertex_runs(num_points: int, triangles, code):
-    """Per vertex `2 * (run starts) + (on the boundary)`, and the corners of the vertices with many runs.
+    """Per vertex `2 * (run starts) + (on the boundary)`, and the run starts at the vertices with many runs.
 
     **Arguments:** `num_points` `V` (static), `triangles` `(T, 3)` int32,
-    `code` `(3T,)` int32 from `repair_candidates`. **Returns:** `(packed,
+    `code` `(3T,)` int8 from `repair_candidates`. **Returns:** `(packed,
     many)`: `(V,)` int32 (`lepp.kernels.per_vertex_sums`) and `(3T,)`
-    bool, the out-half-edges of the vertices where `many_runs` holds. One
-    scatter-add (a scatter for a start corner per vertex cost as much again;
-    `pinch_candidates` picks corners from `many`). Jittable.
+    bool, the run starts (corners) of the vertices where `many_runs` holds.
+    One scatter-add (a scatter for a start corner per vertex cost as much
+    again; `pinch_candidates` picks corners from `many`). Jittable.
     """
     packed = per_vertex_sums(jnp.zeros((num_points, 0), jnp.int8), triangles, code)  # only its length is used
-    return packed, many_runs(packed)[triangles.reshape(-1)]
+    return packed, many_runs(packed)[triangles.reshape(-1)] & (code >= 2)
 
 
 def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarray]:
@@ -179,36 +179,35 @@ def tips_at(candidates, triangles, twins, frontier) -> tuple[np.ndarray, np.ndar
     return v[order].astype(np.int32), g[order]
 
 
-def pinch_candidates(packed, many, candidates, triangles, code, region) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pinch_candidates(packed, many, candidates, triangles, region) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices where a polygon may touch itself after cuts, one out-half-edge of each, and where they lie.
 
     A polygon touches itself at a vertex only where two of its fans meet, and
     fans of one polygon are fans of one region. Cuts do not make such a pair:
     the triangles of one run of a region around a vertex are a path of tree
     links, so the fans that cuts make of one run end in different polygons.
-    So the candidates are the vertices where a region owns two runs (run
-    starts of one region: among the vertices with many runs, `packed` and
-    `many` from `vertex_runs`, by sorting `(vertex, region)` keys of their run
-    starts) and both ends of every barrier half-edge in `candidates` (a
-    barrier edge splits a run into fans of one region without starting a
-    run; see `repair_candidates`). The out-half-edge is the barrier half-edge
-    itself at its origin, else the largest one of the vertex (`vertex_fans`
-    may start anywhere).
+    So the candidates are the vertices where a region owns two runs (two of
+    the run starts `many` from `vertex_runs` in one region, found by sorting
+    `(vertex, region)` keys) and both ends of every barrier half-edge in
+    `candidates` (a barrier edge splits a run into fans of one region without
+    starting a run; see `repair_candidates`). The out-half-edge is the
+    barrier half-edge itself at its origin, else the vertex's largest run
+    start (`vertex_fans` may start anywhere).
 
-    **Arguments:** NumPy or JAX `packed` `(V,)`, `many` `(3T,)` bool,
-    `candidates` `(B,)` int, `triangles` `(T, 3)` int32, `code` `(3T,)` int32
-    `run_code` (`repair_candidates`), `region` `(T,)` int32. **Returns:**
-    `(vertices, start, boundary)`, `(n,)` each. Host, not jittable.
+    **Arguments:** NumPy or JAX `packed` `(V,)` and `many` `(3T,)` bool from
+    `vertex_runs`, `candidates` `(B,)` int, `triangles` `(T, 3)` int32,
+    `region` `(T,)` int32. **Returns:** `(vertices, start, boundary)`, `(n,)`
+    each. Host, not jittable.
     """
     packed = np.asarray(packed)
     origin = triangles.reshape(-1)
     h = np.flatnonzero(np.asarray(many))
-    runs = h[(np.asarray(code).take(h) & 2) > 0]  # the run starts at the vertices with many runs
-    key = origin.take(runs).astype(np.int64) << 32 | np.asarray(region).take(runs // 3)
+    v = origin.take(h)
+    key = v.astype(np.int64) << 32 | np.asarray(region).take(h // 3)
     key.sort()
     twice = np.zeros(packed.shape[0], dtype=bool)
     twice[(key[1:][key[1:] == key[:-1]] >> 32)] = True  # a region with two runs there
-    h = h[twice[origin.take(h)]]
+    h = h[twice[v]]
     start = np.full(packed.shape[0], -1, dtype=np.int64)
     start[origin[h]] = h  # increasing h: the last (largest) stays
     g = np.asarray(candidates, dtype=np.int64)
