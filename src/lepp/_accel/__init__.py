@@ -1,5 +1,6 @@
 """Every speed device of lepp in one place (private): host threads with one policy, aligned buffers,
-passes in blocks, huge pages (off for the `lepp` program's small inputs), Triangle's input order.
+passes in blocks, huge pages (off for the `lepp` program's small inputs), Triangle's input order, compiled
+kernels kept on disk (`jit`, `executable_cache`).
 
 The algorithm modules call these and read as the method does; nothing else
 in the package starts a thread or aligns a buffer. `THREAD_MIN_WORK` is the
@@ -8,9 +9,10 @@ every thread off.
 """
 
 from ._buffers import BLOCK, HUGE_PAGES_MIN_POINTS, aligned_copy, aligned_empty, blocks, huge_pages, padded
+from ._executables import executable_cache, jit
 from ._order import SLAB_ORDER_MIN_POINTS, slab_order
 from ._threads import THREAD_MIN_WORK, Beside, halves, side_by_side, threads_allowed, threads_pay_off
 
 __all__ = ["THREAD_MIN_WORK", "threads_pay_off", "threads_allowed", "halves", "Beside", "side_by_side",
            "aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS",
-           "slab_order", "SLAB_ORDER_MIN_POINTS"]
+           "slab_order", "SLAB_ORDER_MIN_POINTS", "jit", "executable_cache"]

@@ -120,7 +120,7 @@ def decide_longest(points, triangles: np.ndarray, device_triangles: jax.Array,
     """
     k = normalization_exponent(points) if k is None else k
     frame, delta = filter_frame(points, k)
-    longest_j, uncertain = certified_longest(jnp.asarray(frame), device_triangles, np.float32(delta))
+    longest_j, uncertain = certified_longest(jax.device_put(frame), device_triangles, np.float32(delta))
     longest = np.array(longest_j)
     idx = np.flatnonzero(np.asarray(uncertain))
     if not idx.size:

@@ -37,9 +37,11 @@ end, so a failure or a kill leaves no partial or temporary file); time
 phases with `ui.phase(name)`, which also shows progress on a terminal (or
 always with `--verbose`).
 
-JAX's persistent compilation cache is enabled by `main` only (never on
-library import), in `$LEPP_CACHE_DIR`, else `$XDG_CACHE_HOME/lepp/jax`, else
-`~/.cache/lepp/jax`; `LEPP_NO_COMPILE_CACHE=1` turns it off.
+The caches of compiled kernels are enabled by `main` only (never on library
+import): lepp's executables and JAX's persistent compilation cache
+(`lepp._accel.executable_cache`), in `$LEPP_CACHE_DIR`, else
+`$XDG_CACHE_HOME/lepp`, else `~/.cache/lepp`; `LEPP_NO_COMPILE_CACHE=1`
+turns them off.
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ import time
 import traceback
 from typing import Callable, Iterator
 
-from .._accel import HUGE_PAGES_MIN_POINTS, huge_pages
+from .._accel import HUGE_PAGES_MIN_POINTS, executable_cache, huge_pages
 from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
 from ._xla_log import live_stderr, xla_log_filtered
@@ -437,21 +439,12 @@ def _seconds_since_process_start() -> float:
 
 
 def _enable_compilation_cache() -> bool:
-    """Turn on JAX's persistent compilation cache (see the module docstring); True if on."""
+    """Turn on the caches of compiled kernels (see the module docstring); True if on."""
     if os.environ.get("LEPP_NO_COMPILE_CACHE", "") not in ("", "0"):
         return False
     folder = os.environ.get("LEPP_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "lepp", "jax")
-    try:
-        os.makedirs(folder, exist_ok=True)
-    except OSError:
-        return False
-    import jax
-
-    jax.config.update("jax_compilation_cache_dir", folder)
-    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
-    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
-    return True
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "lepp")
+    return executable_cache(folder) is not None
 
 
 def _load_subcommand_modules() -> None:

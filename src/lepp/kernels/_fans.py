@@ -17,6 +17,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
 from ..errors import ErrorCode, error_if
 from ..triangulation import next_half_edge, prev_half_edge
 from ._pointer_jumping import first_marked
@@ -33,7 +34,7 @@ def per_half_edge(x: jax.Array) -> jax.Array:
     return jnp.broadcast_to(x[:, None], (T, 3)).reshape(3 * T)
 
 
-@jax.jit
+@jit
 def fan_starts(twins: jax.Array, frontier: jax.Array):
     """Fan start of every half-edge (itself if it is a frontier half-edge).
 

@@ -30,6 +30,7 @@ import functools
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
 from ._labels import EdgeLabel, edge_labels, is_frontier, longest_edges
 from ._reductions import region_perimeters, triangle_areas
 from ._regions import find_regions
@@ -190,7 +191,7 @@ def group_geometry(points, triangles, group, boundary, num_groups: int | None = 
     )
 
 
-@jax.jit
+@jit
 def group_boundary(twins: jax.Array, group: jax.Array) -> jax.Array:
     """Half-edges on the border between groups (or on the mesh boundary).
 
@@ -206,7 +207,7 @@ def group_boundary(twins: jax.Array, group: jax.Array) -> jax.Array:
     return (twins >= nh) | (other != mine)
 
 
-@jax.jit
+@jit
 def grouping_from_points(points, triangles, twins, valid):
     """Terminal-edge regions and frontier mask, with `points` held constant.
 

@@ -22,6 +22,8 @@ import enum
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
+
 __all__ = [
     "EdgeLabel",
     "longest_edges",
@@ -44,7 +46,7 @@ def _greater(l2a, loa, hia, l2b, lob, hib):
     return (l2a > l2b) | ((l2a == l2b) & ((loa > lob) | ((loa == lob) & (hia > hib))))
 
 
-@jax.jit
+@jit
 def half_edge_lengths2(points: jax.Array, triangles: jax.Array) -> jax.Array:
     """Squared length of every half-edge, `(T, 3)` float: column `j` is edge `j -> j+1`.
 
@@ -95,7 +97,7 @@ def edge_order_argmax(lengths2, triangles, xp=jnp):
     return xp.where(gt(1, 0), xp.where(gt(2, 1), 2, 1), xp.where(gt(2, 0), 2, 0)).astype(xp.int32)
 
 
-@jax.jit
+@jit
 def longest_from_lengths2(lengths2: jax.Array, triangles: jax.Array) -> jax.Array:
     """`longest_edges` from squared half-edge lengths.
 
@@ -116,7 +118,7 @@ def longest_mask(longest: jax.Array) -> jax.Array:
     return (jnp.arange(3, dtype=jnp.int32)[None, :] == longest[:, None]).reshape(3 * T)
 
 
-@jax.jit
+@jit
 def edge_labels(longest: jax.Array, twins: jax.Array) -> jax.Array:
     """Label of every half-edge (see `EdgeLabel`).
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
 from ._labels import half_edge_lengths2, longest_from_lengths2
 
 __all__ = ["filter_bound", "certified_longest"]
@@ -55,7 +56,7 @@ def certified_longest(frame: jax.Array, triangles: jax.Array, delta) -> tuple[ja
     return _decide(half_edge_lengths2(frame, triangles), triangles, delta)
 
 
-@jax.jit
+@jit
 def _decide(l2, triangles, delta):
     a, b, c = l2[:, 0], l2[:, 1], l2[:, 2]
     top = jnp.maximum(jnp.maximum(a, b), c)

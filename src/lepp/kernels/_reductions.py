@@ -13,6 +13,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
 from ..errors import ErrorCode, combine, error_if
 from ._fans import per_half_edge
 from ._labels import half_edge_lengths2, is_frontier
@@ -59,7 +60,7 @@ def triangle_areas(points: jax.Array, triangles: jax.Array) -> jax.Array:
     return 0.5 * ((x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (y[:, 1] - y[:, 0]) * (x[:, 2] - x[:, 0]))
 
 
-@jax.jit
+@jit
 def region_areas(points: jax.Array, triangles: jax.Array, region: jax.Array) -> jax.Array:
     """Area of every region, `(T,)` float. Padding triangles (region `T`) are dropped.
 
@@ -69,7 +70,7 @@ def region_areas(points: jax.Array, triangles: jax.Array, region: jax.Array) -> 
     return jax.ops.segment_sum(triangle_areas(points, triangles), region, num_segments=T)
 
 
-@jax.jit
+@jit
 def region_perimeters(points, triangles, labels, region) -> jax.Array:
     """Length of every region's frontier walk, `(T,)` float. Differentiable w.r.t. `points`.
 
@@ -85,7 +86,7 @@ def region_perimeters(points, triangles, labels, region) -> jax.Array:
     return jax.ops.segment_sum(length.sum(axis=1), region, num_segments=T)
 
 
-@jax.jit
+@jit
 def region_triangle_counts(region: jax.Array) -> jax.Array:
     """Number of triangles of every region, `(T,)` int32. Jittable."""
     T = region.shape[0]
@@ -149,7 +150,7 @@ def run_code(twins, region):
     real = reg_h < region.shape[0]  # padding triangles have region T
     boundary = twins >= nh
     run = real & (boundary | (region[jnp.where(boundary, 0, twins) // 3] != reg_h))
-    return (2 * run + (boundary & real)).astype(jnp.int8)  # int8: a quarter of the bytes (repair_candidates 28 -> 21 ms)
+    return (2 * run + (boundary & real)).astype(jnp.int8)  # int8: a quarter of the bytes (docs/performance.md)
 
 
 def many_runs(packed):
@@ -162,7 +163,7 @@ def many_runs(packed):
     return (runs >= 4) | (((packed & 1) == 1) & (runs >= 3))
 
 
-@jax.jit
+@jit
 def _corner_runs(triangles, twins, region):
     """`run_code`, and the error code (`ErrorCode.CORRUPT_TWINS` or 0)."""
     nh = twins.shape[0]
@@ -174,7 +175,7 @@ def _corner_runs(triangles, twins, region):
     return run_code(twins, region), error_if(corrupt, ErrorCode.CORRUPT_TWINS)
 
 
-@jax.jit
+@jit
 def per_vertex_sums(points, triangles, code):
     """Per vertex, `2 * runs + (1 if on the boundary)`, `(V,)` int32.
 
@@ -184,7 +185,7 @@ def per_vertex_sums(points, triangles, code):
     return jax.ops.segment_sum(code.astype(jnp.int32), triangles.reshape(code.shape[0]), num_segments=points.shape[0])
 
 
-@jax.jit
+@jit
 def _run_starts(triangles, per_vertex, code, labels, region):
     """The `candidate` repeats `(3T,)` bool and the per-region counts before removing them `(T,)`."""
     T = triangles.shape[0]
@@ -197,14 +198,14 @@ def _run_starts(triangles, per_vertex, code, labels, region):
     return candidate, counts
 
 
-@jax.jit
+@jit
 def _candidate_triangles(candidate):
     """The triangles holding a candidate, `(cap,)` int32 padded with `T`, and how many there are."""
     T = candidate.shape[0] // 3
     return _compact(candidate.reshape(T, 3).any(axis=1), _candidate_capacity(T))
 
 
-@jax.jit
+@jit
 def _candidate_half_edges(listed, candidate):
     """The candidate half-edges of the listed triangles, `(cap,)` int32 (in range), and how many.
 
@@ -218,7 +219,7 @@ def _candidate_half_edges(listed, candidate):
     return jnp.minimum(g.at[at].get(mode="fill", fill_value=0), nh - 1), n
 
 
-@jax.jit
+@jit
 def _remove_listed_duplicates(counts, g, n, triangles, region):
     """`counts` minus the repeated `(vertex, region)` pairs among `g[:n]`; and the error code."""
     live = jnp.arange(g.shape[0], dtype=jnp.int32) < n
@@ -226,7 +227,7 @@ def _remove_listed_duplicates(counts, g, n, triangles, region):
     return counts - dups, error
 
 
-@jax.jit
+@jit
 def _remove_all_duplicates(counts, triangles, candidate, region):
     """`counts` minus the repeated pairs among all candidates (fallback when the buffers overflow)."""
     h = jnp.arange(candidate.shape[0], dtype=jnp.int32)
@@ -234,7 +235,7 @@ def _remove_all_duplicates(counts, triangles, candidate, region):
     return counts - dups, error
 
 
-@jax.jit
+@jit
 def _remove_duplicates(counts, g, n, num, triangles, candidate, region):
     """Either removal, chosen on the device (`lax.cond`): for traced calls."""
     ok = (num <= _candidate_capacity(triangles.shape[0])) & (n <= g.shape[0])

@@ -15,6 +15,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
 from ._pointer_jumping import first_marked
 
 __all__ = ["Regions", "find_regions", "region_parents"]
@@ -56,7 +57,7 @@ def region_parents(longest: jax.Array, twins: jax.Array) -> jax.Array:
     return _resolve_terminal_pairs(_across_longest(longest, twins))
 
 
-@jax.jit
+@jit
 def _across_longest(longest, twins):
     """The neighbour across every triangle's longest edge, itself on the boundary."""
     T = longest.shape[0]
@@ -65,7 +66,7 @@ def _across_longest(longest, twins):
     return jnp.where(tw >= 3 * T, t, tw // 3).astype(jnp.int32)
 
 
-@jax.jit
+@jit
 def _resolve_terminal_pairs(parent):
     """Both triangles of a terminal pair (each other's parent) point to the smaller one."""
     t = jnp.arange(parent.shape[0], dtype=jnp.int32)
@@ -89,13 +90,13 @@ def find_regions(longest: jax.Array, twins: jax.Array, valid: jax.Array) -> Regi
     return Regions(region, root, num_regions, error, parent)
 
 
-@jax.jit
+@jit
 def _roots(parent):
     T = parent.shape[0]
     return first_marked(parent, parent == jnp.arange(T, dtype=jnp.int32))
 
 
-@jax.jit
+@jit
 def _compact_ids(parent, root, valid):
     """Region ids numbered in the order of their roots; padding gets `T`."""
     T = parent.shape[0]

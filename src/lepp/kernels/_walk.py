@@ -22,6 +22,7 @@ import dataclasses
 import jax
 import jax.numpy as jnp
 
+from .._accel import jit
 from ..errors import ErrorCode, combine, error_if
 from ..triangulation import next_half_edge
 from ._fans import fan_starts
@@ -54,7 +55,7 @@ class PolygonWalk:
     error: jax.Array
 
 
-@jax.jit
+@jit
 def walk_successors(twins: jax.Array, frontier: jax.Array):
     """Next frontier half-edge of the walk after every frontier half-edge.
 
@@ -69,7 +70,7 @@ def walk_successors(twins: jax.Array, frontier: jax.Array):
     return jnp.where(frontier, start[next_half_edge(h)], h), err
 
 
-@jax.jit
+@jit
 def polygon_walk(triangles: jax.Array, twins: jax.Array, frontier: jax.Array, group: jax.Array) -> PolygonWalk:
     """Counter-clockwise boundary walk of every group, as CSR.
 
@@ -140,7 +141,7 @@ def _emit(triangles, idx, real, g, dist, stop, length) -> PolygonWalk:
     return PolygonWalk(offsets, vertices, half_edges, offsets[-1], jnp.int32(0))
 
 
-@jax.jit
+@jit
 def rank_walks(triangles: jax.Array, succ: jax.Array, frontier: jax.Array, group: jax.Array) -> PolygonWalk:
     """`polygon_walk` from precomputed walk successors. Jittable.
 

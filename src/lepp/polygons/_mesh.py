@@ -13,6 +13,7 @@ import time
 import jax
 import numpy as np
 
+from .._accel import jit
 from ..analysis import decide_longest, labels_and_regions
 from ..errors import ErrorCode, MeshError, raise_on_error
 from ..kernels import is_frontier, per_half_edge
@@ -115,7 +116,7 @@ class PolygonMesh(CSRPolygons):
         }
 
 
-@jax.jit
+@jit
 def _frontier(labels, valid):
     """Frontier half-edges of the valid triangles, `(3T,)` bool."""
     return is_frontier(labels) & per_half_edge(valid)

@@ -42,6 +42,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._accel import jit
 from ..analysis import longest_edges_exact
 from ..kernels import many_runs, per_half_edge, per_vertex_sums, run_code
 from ..triangulation import double_areas, next_half_edge
@@ -105,7 +106,7 @@ def find_tips(points, triangles, twins, frontier) -> tuple[np.ndarray, np.ndarra
     return tips_at(np.flatnonzero(fr & (tw < tw.shape[0])), np.asarray(triangles), tw, fr)
 
 
-@jax.jit
+@jit
 def repair_candidates(triangles, twins, frontier, region):
     """Where the repair can have work, from the region-level frontier (before any cut).
 
@@ -135,7 +136,7 @@ def repair_candidates(triangles, twins, frontier, region):
     return frontier & ~boundary & same, run_code(twins, region)
 
 
-@functools.partial(jax.jit, static_argnums=0)
+@functools.partial(jit, static_argnums=0)
 def vertex_runs(num_points: int, triangles, code):
     """Per vertex `2 * (run starts) + (on the boundary)`, and the run starts at the vertices with many runs.
 

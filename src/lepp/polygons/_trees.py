@@ -21,9 +21,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .._accel import jit
+
 __all__ = ["tree_links", "cut_links", "tree_levels", "subtree_sums"]
 
-@jax.jit
+@jit
 def tree_links(triangles: jax.Array, twins: jax.Array, longest: jax.Array, frontier: jax.Array) -> jax.Array:
     """Every triangle's two child slots, in one row.
 
