@@ -9,7 +9,7 @@ triangulation (Shewchuk's Triangle) as `u<N>.node`/`u<N>.ele` in `--dir` once
 (not in the repository), then runs the installed `lepp mesh u<N>.node -o
 out.off --stats stats.json` as a separate process:
 
-- `cold`: first run with an empty JAX compilation cache (`LEPP_CACHE_DIR` is a
+- `cold`: first run with empty caches of compiled kernels (`LEPP_CACHE_DIR` is a
   fresh folder), so it includes XLA compilation;
 - `warm`: `--repeats` further runs with that cache filled.
 

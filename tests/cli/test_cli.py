@@ -266,6 +266,7 @@ def _lepp_command():
 def test_subprocess_persistent_cache(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "LEPP_NO_COMPILE_CACHE"}
     env["LEPP_CACHE_DIR"] = str(tmp_path / "cache")
+    env["LEPP_BACKGROUND_READ_MIN"] = "0"  # the --random child forks too: before JAX starts, so without a warning
     for i in range(2):
         r = subprocess.run([sys.executable, "-m", "lepp", "mesh", "--random", "64", "-o", tmp_path / f"{i}.off",
                             "--stats", tmp_path / f"{i}.json"], env=env, capture_output=True, text=True)

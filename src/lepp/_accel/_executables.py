@@ -10,9 +10,9 @@ argument signature, so that a later process loads them instead of tracing.
 
 A file is found again only for the same function, the same static
 arguments, the same shapes, dtypes, weak types and shardings of the array
-arguments, the same x64 mode, and the same *build*: lepp's source files, the
-jax and jaxlib versions, the backend and the CPU's feature flags, hashed
-together. Anything else compiles as usual. Calls under a trace (inside
+arguments, the same x64 mode and device kind, and the same *build*: lepp's
+source files, the jax and jaxlib versions, the platforms asked for and the
+CPU's feature flags, hashed together. Anything else compiles as usual. Calls under a trace (inside
 another `jit`, `vmap` or `grad`), with keyword arguments or with Python
 scalars go straight to `jax.jit`; so does everything while the cache is off,
 which it is until `executable_cache(folder)` turns it on (the `lepp` program
@@ -148,7 +148,8 @@ def _load_or_compile(jitted, args, key):
     """The executable for `key` from the cache folder (an `_Unchecked`), else compiled here (and stored)."""
     from jax.experimental import serialize_executable
 
-    text = repr(key)  # its parts print the same in every process (static arguments by their repr)
+    # its parts print the same in every process (static arguments by their repr); and the device kind
+    text = f"{key!r} {jax.devices()[0].device_kind}"
     path = os.path.join(_FOLDER, hashlib.sha256(text.encode()).hexdigest()[:32] + ".exe")
     try:
         with open(path, "rb") as f:
@@ -177,7 +178,7 @@ def _load_or_compile(jitted, args, key):
 
 
 def _build() -> str:
-    """Hash of what an executable depends on besides its key: lepp's sources, jax, jaxlib, backend, CPU."""
+    """Hash of what an executable depends on besides its key: lepp's sources, jax, jaxlib, platforms, CPU."""
     global _BUILD
     if _BUILD is None:
         import jaxlib
@@ -190,7 +191,8 @@ def _build() -> str:
                 h.update(os.path.relpath(os.path.join(folder, name), root).encode())
                 with open(os.path.join(folder, name), "rb") as f:
                     h.update(f.read())
-        h.update(f"{jax.__version__} {jaxlib.__version__} {jax.default_backend()} {jax.devices()[0].device_kind}".encode())
+        # (not the backend: asking would start it, and the command may still fork a reader)
+        h.update(f"{jax.__version__} {jaxlib.__version__} {jax.config.jax_platforms}".encode())
         h.update(_cpu_flags())
         _BUILD = h.hexdigest()[:20]
     return _BUILD
