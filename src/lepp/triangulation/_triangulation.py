@@ -290,9 +290,11 @@ def _orient_ccw(tris: np.ndarray, area2: np.ndarray) -> tuple[np.ndarray, np.nda
 
 def _half_edge_endpoints(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Origins and targets of all half-edges, shape (3T,), in half-edge order."""
-    nxt = np.empty_like(tris)
-    nxt[:, :2], nxt[:, 2] = tris[:, 1:], tris[:, 0]
-    return tris.reshape(-1), nxt.reshape(-1)
+    a = tris.reshape(-1)
+    b = np.empty_like(a)  # 1-D copies: a (T, 3) block assignment was 3-4x slower
+    b[:-1] = a[1:]
+    b[2::3] = a[0::3]
+    return a, b
 
 
 def _sorted_edge_pairs(a: np.ndarray, b: np.ndarray, num_points: int):
@@ -362,10 +364,11 @@ def build_twins(tris: np.ndarray, num_points: int) -> np.ndarray:
     twins.fill(nh)
 
     def link(lo, hi):  # the pairs starting at sorted positions lo..hi-1 (disjoint: threads write apart)
-        s = same[lo:hi]
-        h1, h2 = order[lo:hi][s], order[lo + 1 : hi + 1][s]
-        twins[h1] = h2
-        twins[h2] = h1
+        for b in blocks(hi, start=lo):  # blocks: the scatters' intp copies of the ids stay small
+            s = same[b]
+            h1, h2 = order[b][s], order[b.start + 1 : b.stop + 1][s]
+            twins[h1] = h2
+            twins[h2] = h1
 
     side_by_side([lambda s=s: link(s.start, s.stop) for s in halves(same.size, "twin links", nh // 3)])
     return twins
@@ -479,21 +482,20 @@ def _check_embedded(pts: np.ndarray, tris: np.ndarray, twins: np.ndarray, crossi
     """
     nh = twins.shape[0]
     V = pts.shape[0]
-    p = pts.astype(np.float64)
+    p = np.asarray(pts, dtype=np.float64)
     v = tris.reshape(-1)
     boundary_he = np.flatnonzero(twins >= nh)
     on_boundary = np.zeros(V, dtype=bool)
     on_boundary[v[boundary_he]] = True
-    used = np.zeros(V, dtype=bool)
-    used[v] = True
-    bad = np.flatnonzero(used & ~on_boundary & (crossings != 1))
+    bad = np.flatnonzero(used_points(tris, V) & ~on_boundary & (crossings != 1))
     if bad.size:
         k = int(bad[0])
         raise ValueError(
             f"triangles overlap: the triangles around vertex {k} wind {int(crossings[k])} times around it "
             f"({bad.size} such vertices)"
         )
-    corners = np.flatnonzero(on_boundary[v])
+    # the corners at boundary vertices, in blocks (the 3T indices would be copied as intp at once)
+    corners = np.concatenate([np.flatnonzero(on_boundary.take(v[b])) + b.start for b in blocks(v.size)])
     if corners.size:
         c, u, w = v[corners], v[next_half_edge(corners)], v[prev_half_edge(corners)]
         ux, uy2 = p[u, 0] - p[c, 0], p[u, 1] - p[c, 1]
