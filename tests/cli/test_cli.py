@@ -310,6 +310,32 @@ def test_subprocess_background_read(tmp_path, points):
         lepp.Triangulation.from_arrays(pts, np.concatenate([flipped, flipped[:1]]))
     assert r.returncode == 2 and r.stdout == "" and not (tmp_path / "bad.off").exists()
     assert r.stderr == f"lepp: error: {tmp_path / 'bad.node'}: {' '.join(str(e.value).split())}\n"
+    # vertex numbers out of order (the child hands them over with the points) give the same mesh
+    order = np.random.default_rng(2).permutation(len(pts))
+    (tmp_path / "p.node").write_text(f"{len(pts)} 2 0 0\n" + "".join(
+        f"{10 + 3 * i} {float(pts[i, 0])!r} {float(pts[i, 1])!r}\n" for i in order.tolist()))
+    (tmp_path / "p.ele").write_text(f"{len(flipped)} 3 0\n" + "".join(
+        f"{k} {10 + 3 * a} {10 + 3 * b} {10 + 3 * c}\n" for k, (a, b, c) in enumerate(flipped.tolist())))
+    r = subprocess.run(cmd + [str(tmp_path / "p.node"), "-o", str(tmp_path / "p.off")], env=env, capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    assert same_polygons(tmp_path / "p.off", lepp.mesh(lepp.Triangulation.from_triangle_files(tmp_path / "p.node")))
+    # both files bad: the .node file's error is the one reported, as when read here; and a bad .ele alone
+    good_node, good_ele = (tmp_path / "t.node").read_text(), (tmp_path / "t.ele").read_text()
+    (tmp_path / "bad2.node").write_text(good_node.replace(" ", " x", 1))
+    (tmp_path / "bad2.ele").write_text(good_ele + "1 2\n")
+    (tmp_path / "bad3.node").write_text(good_node)
+    (tmp_path / "bad3.ele").write_text(good_ele + "9 9\n")
+    for node, ele in ((tmp_path / "bad2.node", tmp_path / "bad2.ele"), (tmp_path / "bad3.node", tmp_path / "bad3.ele")):
+        with pytest.raises(ValueError) as e:
+            lepp.Triangulation.from_triangle_files(node, ele=ele)
+        errs = []
+        for threshold in ("0", "1e12"):  # read by the child and here: the same message
+            r = subprocess.run(cmd + [str(node), "-o", str(tmp_path / "x.off")], capture_output=True, text=True,
+                               env={**env, "LEPP_BACKGROUND_READ_MIN": threshold})
+            assert r.returncode == 2
+            errs.append(r.stderr)
+        assert errs[0] == errs[1] and " ".join(str(e.value).split()) in errs[0]
 
 
 def test_subprocess_random_vertex_text_beside(tmp_path):

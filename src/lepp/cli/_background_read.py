@@ -4,12 +4,14 @@
 validating them (NumPy, one core) as it spends, in a fresh process, tracing
 the JAX kernels and loading them from the persistent compilation cache (the
 first `lepp.mesh` call costs 0.7-1 s more than the next one at 1e6 points).
-The machine has two cores, so the two can overlap: a forked child runs
-`Triangulation.from_triangle_files` and writes the arrays into shared memory
-while the parent runs `work(T, V)` (the CLI warms `lepp.mesh` up for the
-padded shapes). Threads do not help: NumPy's text parser holds the GIL (with
-a second busy thread, `np.fromstring` of a 1e6-point `.node` took 116 s
-instead of 0.55 s).
+The machine has two cores, so the work can overlap: a forked child parses
+the `.node` file (the largest part: a float parse of every coordinate) and
+writes the points into shared memory while the parent runs `work(T, V)` (the
+CLI warms `lepp.mesh` up for the padded shapes) and parses the `.ele` file;
+the parent then builds and checks the triangulation (`from_arrays`, with its
+own second thread). Threads do not help for the parsing: NumPy's text parser
+holds the GIL (with a second busy thread, `np.fromstring` of a 1e6-point
+`.node` took 116 s instead of 0.55 s).
 
 The child is used only on Linux, for inputs of at least `min_triangles`
 triangles (env `LEPP_BACKGROUND_READ_MIN`, default 100000), and only in the
@@ -31,7 +33,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..triangulation import COMMENT, Triangulation
+from ..triangulation import COMMENT, NodeIds, Triangulation, ele_indices, ele_table, read_node
 
 __all__ = ["read_triangle_files", "vertex_text_beside", "VertexText"]
 
@@ -158,13 +160,15 @@ _LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n
 
 def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None,
                         vertex_text: bool = False, *, fork: bool = False):
-    """`Triangulation.from_triangle_files(node, ele=ele)`, overlapped with `work(T, V)`.
+    """`Triangulation.from_triangle_files(node, ele=ele)`, its `.node` parsed by a child beside `work(T, V)`.
 
     **Arguments:** paths of the `.node` and `.ele` files; `work`: optional
     callable given the number of triangles and of points announced by the
-    headers, run in this process while a forked child reads the files (its
-    exceptions are ignored: it is meant for warm-ups); `vertex_text`: the
-    child then also formats the OFF vertex lines of the points
+    headers, run in this process while a forked child parses the `.node`
+    file (its exceptions are ignored: it is meant for warm-ups); this process
+    then parses the `.ele` file and, once the child has handed the points
+    over, builds and checks the triangulation. `vertex_text`: the child then
+    also formats the OFF vertex lines of the points
     (`lepp.io._text.off_vertex_chunks`) while this process goes on; `fork`:
     whether this process may fork at all (only the `lepp` program itself,
     which has started no JAX backend before it reads its input). The child is
@@ -172,66 +176,71 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
 
     **Returns:** `(triangulation, text)`: the validated `Triangulation`
     (points float64 as parsed) and a `VertexText` (its `result()` is None
-    when no child formatted the text).
+    when no child formatted the text). Errors are those of
+    `from_triangle_files`, the `.node` file's first.
     """
     hn, he = _header(node, 4), _header(ele, 3)
     if work is None or hn is None or he is None or not _child_pays_off(he[0], fork):
         return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
     V, T = hn[0], he[0]
-    sizes = (16 * V, 12 * T, 12 * T)  # points (V, 2) float64, triangles (T, 3) int32, twins (3T,) int32
     try:
-        shared = mmap.mmap(-1, sum(sizes))  # anonymous, shared with the child
+        shared = mmap.mmap(-1, 24 * V)  # anonymous, shared with the child: points (V, 2) float64, ids (V,) int64
         text = mmap.mmap(-1, max(_LINE_BYTES * V, 1)) if vertex_text else None
     except (OSError, OverflowError, ValueError):  # absurd header: let the plain reader explain
         return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
-    child = _fork(lambda w: _child_main(w, node, ele, shared, sizes, text))  # read, validate, hand over
+    child = _fork(lambda w: _child_main(w, node, shared, V, text))  # parse the .node, hand the points over
     try:
         try:
             work(T, V)
         except Exception:
             pass
+        try:
+            table, ele_error = ele_table(ele), None  # meanwhile, here
+        except ValueError as e:
+            table, ele_error = None, e
         status = child.message()
     except BaseException:  # interrupted: do not leave the child behind
         child.close()
         raise
-    if status is None or not status.startswith(b"ok"):
+    if status is None or not status.startswith(b"ok "):
         child.close()
-        if status is not None and status.startswith(b"error:"):
+        if status is not None and status.startswith(b"error:"):  # the .node file's error comes first
             raise ValueError(status[len(b"error:") :].decode("utf-8", "replace"))
         return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
-    buf = memoryview(shared)
-    points = np.frombuffer(buf, np.float64, 2 * V, 0).reshape(V, 2)
-    triangles = np.frombuffer(buf, np.int32, 3 * T, sizes[0]).reshape(T, 3)
-    twins = np.frombuffer(buf, np.int32, 3 * T, sizes[0] + sizes[1])
-    # validated by the child (`from_triangle_files`): the invariants hold
-    tri = Triangulation(points, triangles, twins, np.ones(T, dtype=bool), np.zeros(3 * T, dtype=bool))
+    try:
+        if ele_error is not None:
+            raise ele_error
+        first, contiguous = (int(x) for x in status[3:].split())
+        ids = np.frombuffer(shared, np.int64, V, 16 * V)
+        points = np.frombuffer(shared, np.float64, 2 * V, 0).reshape(V, 2)
+        tri = Triangulation.from_arrays(points, ele_indices(table, ele, NodeIds(first, ids, bool(contiguous), first)))
+    except BaseException:
+        child.close()
+        raise
     if text is None:
         child.close(kill=False)
         return tri, VertexText(None, None)
     return tri, VertexText(child, text)
 
 
-def _child_main(w: int, node: str, ele: str, shared: mmap.mmap, sizes, text: mmap.mmap | None) -> None:
-    """What the forked child does; every outcome is one message (or two with the text)."""
+def _child_main(w: int, node: str, shared: mmap.mmap, V: int, text: mmap.mmap | None) -> None:
+    """What the forked child does: parse the `.node` file; every outcome is one message (or two with the text)."""
     try:
-        tri = Triangulation.from_triangle_files(node, ele=ele)
-        arrays = (tri.points, tri.triangles, tri.twins)
-        if not (all(a.nbytes == n for a, n in zip(arrays, sizes)) and tri.points.dtype == np.float64):
+        points, ids = read_node(node)
+        if points.shape != (V, 2) or points.dtype != np.float64:
             _send(w, b"fallback")
             return
-        offset = 0
-        for a, n in zip(arrays, sizes):  # one copy each, straight into the shared buffer
-            np.frombuffer(shared, a.dtype, a.size, offset).reshape(a.shape)[...] = a
-            offset += n
+        np.frombuffer(shared, np.float64, 2 * V, 0).reshape(V, 2)[...] = points  # straight into the shared buffer
+        np.frombuffer(shared, np.int64, V, 16 * V)[...] = ids.ids
     except ValueError as e:
         _send(w, b"error:" + str(e).encode("utf-8", "replace"))
         return
     except BaseException:
         _send(w, b"fallback")
         return
-    _send(w, b"ok")
+    _send(w, b"ok %d %d" % (ids.first, ids.contiguous))
     if text is not None:
-        _format_vertex_lines(w, tri.points, text)
+        _format_vertex_lines(w, points, text)
 
 
 def _format_vertex_lines(w: int, points: np.ndarray, text: mmap.mmap) -> None:

@@ -21,6 +21,8 @@ from ._triangle_files import (
     COMMENT,
     NodeIds,
     as_integers,
+    ele_indices,
+    ele_table,
     first_bad_token,
     line_of_number,
     parse_numbers,
@@ -67,5 +69,7 @@ __all__ = [
     "first_bad_token",
     "read_node",
     "read_ele",
+    "ele_table",
+    "ele_indices",
     "read_neigh",
 ]

@@ -186,6 +186,12 @@ def read_node(path: str) -> tuple[np.ndarray, NodeIds]:
 
 def read_ele(path: str, ids: NodeIds) -> np.ndarray:
     """Read a `.ele` file of triangles: returns `(T, 3)` int64 vertex indices (0-based)."""
+    return ele_indices(ele_table(path), path, ids)
+
+
+def ele_table(path: str) -> tuple[np.ndarray, int]:
+    """The rows of a `.ele` file, checked: `(table (T, cols), cols)`, triangle numbers and vertex
+    numbers integers (the parse: what `read_ele` does before it needs the `.node` file's `NodeIds`)."""
     nums = read_numbers(path, integer=True)
     if nums.size < 3:
         raise ValueError(f"{path}: missing header line '<#triangles> <nodes per triangle> <#attributes>'")
@@ -197,6 +203,13 @@ def read_ele(path: str, ids: NodeIds) -> np.ndarray:
     tab = _table(path, nums, 3, n, cols, "triangles")
     as_integers(path, tab[:, : 1 + per], "triangle numbers and vertex indices",  # (attributes are floats)
                 lambda f: line(3 + f // (1 + per) * cols + f % (1 + per)))
+    return tab, cols
+
+
+def ele_indices(table: tuple[np.ndarray, int], path: str, ids: NodeIds) -> np.ndarray:
+    """`read_ele`'s `(T, 3)` int64 0-based vertex indices from `ele_table(path)` and the `.node` file's `ids`."""
+    tab, cols = table
+    line = functools.partial(line_of_number, path)
     return ids.to_index(tab[:, 1:4], path, lambda f: line(3 + f // 3 * cols + 1 + f % 3))
 
 
