@@ -26,8 +26,18 @@ SCRIPT = textwrap.dedent("""
     folder = executable_cache(sys.argv[1])
     pts = np.random.default_rng(int(sys.argv[2])).random((40, 2))
     m = lepp.mesh(pts)
-    print(json.dumps({"folder": folder, "traces": traces["/jax/core/compile/jaxpr_trace_duration"],
-                      "vertices": m.vertices.tolist(), "offsets": m.offsets.tolist()}))
+    mesh_traces = traces["/jax/core/compile/jaxpr_trace_duration"]
+    # under a trace, under disable_jit and with keyword arguments the kernels run as jax.jit does
+    t = m.triangulation
+    longest = lepp.kernels.longest_edges(t.points, t.triangles)
+    direct = np.asarray(lepp.kernels.edge_labels(longest, t.twins))
+    traced = np.asarray(jax.jit(lambda a, b: lepp.kernels.edge_labels(a, b))(longest, t.twins))
+    with jax.disable_jit():
+        eager = np.asarray(lepp.kernels.edge_labels(longest, t.twins))
+    keyword = np.asarray(lepp.kernels.edge_labels(longest, twins=t.twins))
+    same = all(np.array_equal(direct, x) for x in (traced, eager, keyword))
+    print(json.dumps({"folder": folder, "traces": mesh_traces,
+                      "vertices": m.vertices.tolist(), "offsets": m.offsets.tolist(), "same": same}))
 """)
 
 
@@ -47,7 +57,7 @@ def executables(folder):
 
 def test_a_second_process_loads_instead_of_tracing_and_gets_the_same_mesh(tmp_path):
     first = run(tmp_path)
-    assert first["traces"] > 5 and len(executables(first["folder"])) > 5
+    assert first["traces"] > 5 and len(executables(first["folder"])) > 5 and first["same"]
     second = run(tmp_path)
     assert second["folder"] == first["folder"]
     assert second["traces"] < first["traces"] // 3  # the kernels load; what is left are JAX's own small jits

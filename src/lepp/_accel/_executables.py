@@ -14,7 +14,7 @@ arguments, the same x64 mode and device kind, and the same *build*: lepp's
 source files, the jax and jaxlib versions, the platforms asked for and the
 CPU's feature flags, hashed together. Anything else compiles as usual. Calls under a trace (inside
 another `jit`, `vmap` or `grad`), with keyword arguments or with Python
-scalars go straight to `jax.jit`; so does everything while the cache is off,
+scalars, and calls under `jax.disable_jit()`, go straight to `jax.jit`; so does everything while the cache is off,
 which it is until `executable_cache(folder)` turns it on (the `lepp` program
 does).
 
@@ -106,7 +106,7 @@ class _Jitted:
         return getattr(self._jitted, name)
 
     def __call__(self, *args, **kwargs):
-        if _FOLDER is None or kwargs:
+        if _FOLDER is None or kwargs or jax.config.jax_disable_jit:
             return self._jitted(*args, **kwargs)
         dynamic = [a for i, a in enumerate(args) if i not in self._static]
         leaves, tree = jax.tree_util.tree_flatten(dynamic)
