@@ -1,9 +1,8 @@
 """Reading Triangle's `.node`/`.ele` files (or formatting OFF vertex lines) in a child process while this one works.
 
-`lepp mesh` on large Triangle files spends about as long parsing and
-validating them (NumPy, one core) as it spends, in a fresh process, tracing
-the JAX kernels and loading them from the persistent compilation cache (the
-first `lepp.mesh` call costs 0.7-1 s more than the next one at 1e6 points).
+`lepp mesh` on large Triangle files spends longer parsing them (NumPy, one
+core) than anything else it does in a fresh process, including loading the
+JAX kernels and running them once on the padded shapes (`work`).
 The machine has two cores, so the work can overlap: a forked child parses
 the `.node` file (the largest part: a float parse of every coordinate) and
 writes the points into shared memory while the parent runs `work(T, V)` (the
