@@ -9,8 +9,8 @@ writes the points into shared memory while the parent runs `work(T, V)` (the
 CLI warms `lepp.mesh` up for the padded shapes) and parses the `.ele` file;
 the parent then builds and checks the triangulation (`from_arrays`, with its
 own second thread). Threads do not help for the parsing: NumPy's text parser
-holds the GIL (with a second busy thread, `np.fromstring` of a 1e6-point
-`.node` took 116 s instead of 0.55 s).
+holds the GIL (beside a busy thread, `np.fromstring` of a 1e6-point `.node`
+took hundreds of times longer: docs/performance.md).
 
 The child is used only on Linux, for inputs of at least `min_triangles`
 triangles (env `LEPP_BACKGROUND_READ_MIN`, default 100000), and only in the

@@ -208,9 +208,9 @@ def pinch_candidates(packed, many, candidates, triangles, region) -> tuple[np.nd
     key.sort()
     twice = np.zeros(packed.shape[0], dtype=bool)
     twice[(key[1:][key[1:] == key[:-1]] >> 32)] = True  # a region with two runs there
-    h = h[twice[v]]
+    keep = twice[v]
     start = np.full(packed.shape[0], -1, dtype=np.int64)
-    start[origin[h]] = h  # increasing h: the last (largest) stays
+    start[v[keep]] = h[keep]  # increasing h: the last (largest) stays
     g = np.asarray(candidates, dtype=np.int64)
     start[origin[g]] = g
     vertices = np.flatnonzero(start >= 0)
@@ -262,7 +262,7 @@ def triangle_areas_of(points, triangles, idx) -> np.ndarray:
     the x and y columns of all `V`), then `double_areas` does the arithmetic
     of `_signed_double_areas`, bit for bit.
     """
-    rows = np.asarray(triangles).take(idx, axis=0)  # `take`: 4x faster than fancy indexing of rows
+    rows = np.asarray(triangles).take(idx, axis=0)  # `take`, not fancy indexing of rows (docs/performance.md)
     c = np.asarray(points).take(rows.reshape(-1), axis=0)
     return double_areas(*(np.ascontiguousarray(c[j::3, d], dtype=np.float64) for d in (0, 1) for j in range(3))) / 2
 

@@ -291,7 +291,7 @@ def _orient_ccw(tris: np.ndarray, area2: np.ndarray) -> tuple[np.ndarray, np.nda
 def _half_edge_endpoints(tris: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Origins and targets of all half-edges, shape (3T,), in half-edge order."""
     a = tris.reshape(-1)
-    b = np.empty_like(a)  # 1-D copies: a (T, 3) block assignment was 3-4x slower
+    b = np.empty_like(a)  # 1-D copies, faster than a (T, 3) block assignment (docs/performance.md)
     b[:-1] = a[1:]
     b[2::3] = a[0::3]
     return a, b
@@ -404,7 +404,7 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, sp
     def twins_of_rows(part: slice) -> bool:  # writes tw for triangles `part`; False if inconsistent
         consistent = True
         for s in blocks(part.stop, start=part.start):
-            for j in range(3):  # one column at a time: 1-D passes (2-D (m, 3) blocks were 4x slower)
+            for j in range(3):  # one column at a time: 1-D passes, faster than (m, 3) blocks (docs/performance.md)
                 # half-edge j (from vertex j to j+1) is opposite vertex (j + 2) % 3; its
                 # twin starts at the end b in the neighbour n: find b among n's vertices.
                 # With the involution check below this also proves that the twin ends
