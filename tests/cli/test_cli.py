@@ -338,6 +338,39 @@ def test_subprocess_background_read(tmp_path, points):
         assert errs[0] == errs[1] and " ".join(str(e.value).split()) in errs[0]
 
 
+def test_subprocess_background_read_neighbours_from_the_ele(tmp_path, points):
+    """With one orientation throughout, the reader finds the neighbours from the `.ele` alone while the
+    child parses the `.node` (`neighbors_by_sorting`): the same mesh as read here, in either orientation,
+    numbered from 1 or not contiguously; a non-manifold vertex gives the same message."""
+    pts, tris = delaunay(points)
+    env = {**os.environ, "LEPP_BACKGROUND_READ_MIN": "0"}
+    cmd = _lepp_command() + ["mesh", "-q"]
+    shuffled = np.random.default_rng(4).permutation(len(pts))
+    (tmp_path / "far.node").write_text(f"{len(pts)} 2 0 0\n" + "".join(
+        f"{100 + 7 * i} {float(pts[i, 0])!r} {float(pts[i, 1])!r}\n" for i in shuffled.tolist()))
+    (tmp_path / "far.ele").write_text(f"{len(tris)} 3 0\n" + "".join(
+        f"{k} {100 + 7 * a} {100 + 7 * b} {100 + 7 * c}\n" for k, (a, b, c) in enumerate(tris[:, ::-1].tolist())))
+    write_node(tmp_path / "ccw.node", pts)
+    write_ele(tmp_path / "ccw.ele", tris)
+    write_node(tmp_path / "cw.node", pts)
+    write_ele(tmp_path / "cw.ele", tris[:, ::-1])
+    for name in ("ccw", "cw", "far"):
+        r = subprocess.run(cmd + [str(tmp_path / f"{name}.node"), "-o", str(tmp_path / f"{name}.off")], env=env,
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        expected = lepp.Triangulation.from_triangle_files(tmp_path / f"{name}.node")
+        assert same_polygons(tmp_path / f"{name}.off", lepp.mesh(expected))
+    bowtie = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [-1.0, 0.0], [-1.0, -1.0]])  # two triangles, one vertex
+    write_node(tmp_path / "bowtie.node", bowtie)
+    write_ele(tmp_path / "bowtie.ele", np.array([[0, 1, 2], [0, 3, 4]]))
+    with pytest.raises(ValueError, match="non-manifold") as e:
+        lepp.Triangulation.from_triangle_files(tmp_path / "bowtie.node")
+    for threshold in ("0", "1e12"):
+        r = subprocess.run(cmd + [str(tmp_path / "bowtie.node"), "-o", str(tmp_path / "x.off")], capture_output=True,
+                           text=True, env={**env, "LEPP_BACKGROUND_READ_MIN": threshold})
+        assert r.returncode == 2 and " ".join(str(e.value).split()) in r.stderr
+
+
 def test_subprocess_random_vertex_text_beside(tmp_path):
     """`--random`: the vertex lines formatted by a forked child (threshold 0) or here give the same file."""
     cmd = _lepp_command() + ["mesh", "-q", "--random", "700", "--seed", "3"]

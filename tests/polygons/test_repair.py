@@ -188,6 +188,21 @@ def test_subtree_areas_of_trees_are_those_of_the_forest(kind, n, seed):
     np.testing.assert_allclose(sub[inside], ref.subtree_sums(parent, area)[inside], rtol=1e-12, atol=1e-15)
 
 
+@pytest.mark.parametrize("kind,n,seed", CASES[:4])
+def test_tree_members_are_the_trees_of_the_forest(kind, n, seed):
+    """The triangles found down from a root (`separate`'s polygon) are those whose root it is, after cuts too."""
+    tri, p, labels, region, parent, frontier, area = region_state(kind, n, seed)
+    T = p.num_triangles
+    twins = np.asarray(p.twins).astype(np.int64)
+    parent = np.array(parent[:T], dtype=np.int64)
+    rng = np.random.default_rng(seed)
+    cut = rng.choice(T, size=T // 10, replace=False)
+    parent[cut] = cut  # cut links: their children become roots
+    root_of = np.array(ref.first_marked(parent, parent == np.arange(T)))
+    for r in rng.permutation(np.flatnonzero(parent == np.arange(T)))[:40]:
+        np.testing.assert_array_equal(_repair.tree_members(parent, twins, int(r)), np.flatnonzero(root_of == r))
+
+
 # --- candidates and the split choice ------------------------------------------
 
 

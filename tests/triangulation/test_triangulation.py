@@ -212,6 +212,33 @@ def test_build_twins_packed_sort_and_argsort_fallback_agree(monkeypatch, threade
             build_twins(bad, V)
 
 
+def test_neighbors_by_sorting_in_any_vertex_numbering():
+    """Neighbours from vertex numbers alone (the command's `.ele` before its `.node`) are Triangle's,
+    in any injective numbering and either orientation; None where sorting cannot tell."""
+    import triangle as tr
+
+    from lepp.triangulation import neighbors_by_sorting, neighbors_from_twins
+    from lepp.triangulation._triangulation import twins_from_neighbors  # internal: the twins from given neighbours
+
+    pts = np.random.default_rng(6).random((500, 2))
+    out = tr.triangulate({"vertices": pts}, "nQ")
+    tris, nb = out["triangles"], out["neighbors"]
+    numbers = 7 + 5 * np.random.default_rng(7).permutation(len(pts))  # distinct, spread, shuffled
+    for given in (numbers[tris], numbers[tris][:, ::-1], numbers[tris].astype(np.float64)):  # ccw, cw, floats
+        got = neighbors_by_sorting(given)
+        assert got.dtype == np.int32
+        expected = nb[:, ::-1] if given[0, 0] == numbers[tris][0, 2] else nb  # reversing rows reverses opposites
+        np.testing.assert_array_equal(got, expected)
+    flipped = np.zeros(len(tris), dtype=bool)
+    np.testing.assert_array_equal(neighbors_from_twins(twins_from_neighbors(tris.astype(np.int32), nb, flipped)), nb)
+    mixed = tris.copy()
+    mixed[0] = mixed[0, ::-1]  # one triangle clockwise: an edge shared in one direction
+    three = np.concatenate([tris, tris[:1]])  # one triangle twice: its edges in three triangles (or twice one way)
+    spread = tris.astype(np.int64) * (1 << 21)  # numbers spread over more than 2^29 values
+    for bad in (mixed, three, spread, np.zeros((0, 3), np.int64), tris[:, :2], tris.astype(bool)):
+        assert neighbors_by_sorting(bad) is None
+
+
 def test_from_arrays_flips_clockwise_triangles():
     pts, tris = tg.delaunay(np.random.default_rng(5).random((80, 2)))
     rng = np.random.default_rng(6)

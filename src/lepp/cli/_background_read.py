@@ -6,9 +6,11 @@ JAX kernels and running them once on the padded shapes (`work`).
 The machine has two cores, so the work can overlap: a forked child parses
 the `.node` file (the largest part: a float parse of every coordinate) and
 writes the points into shared memory while the parent runs `work(T, V)` (the
-CLI warms `lepp.mesh` up for the padded shapes) and parses the `.ele` file;
-the parent then builds and checks the triangulation (`from_arrays`, with its
-own second thread). Threads do not help for the parsing: NumPy's text parser
+CLI warms `lepp.mesh` up for the padded shapes), parses the `.ele` file and
+finds the triangles' neighbours from its vertex numbers alone
+(`neighbors_by_sorting`, the costly part of checking the triangles); the
+parent then builds and checks the triangulation (`from_arrays` given those
+neighbours, which it checks beside its corner scan). Threads do not help for the parsing: NumPy's text parser
 holds the GIL (beside a busy thread, `np.fromstring` of a 1e6-point `.node`
 took hundreds of times longer: docs/performance.md).
 
@@ -32,7 +34,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..triangulation import COMMENT, NodeIds, Triangulation, ele_indices, ele_table, read_node
+from ..triangulation import COMMENT, NodeIds, Triangulation, ele_indices, ele_table, neighbors_by_sorting, read_node
 
 __all__ = ["read_triangle_files", "vertex_text_beside", "VertexText"]
 
@@ -197,6 +199,8 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
             table, ele_error = ele_table(ele), None  # meanwhile, here
         except ValueError as e:
             table, ele_error = None, e
+        # and the neighbours, which need no coordinates: `from_arrays` then checks them beside its corner scan
+        neighbors = None if table is None else neighbors_by_sorting(table[0][:, 1:4])
         status = child.message()
     except BaseException:  # interrupted: do not leave the child behind
         child.close()
@@ -212,7 +216,8 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
         first, contiguous = (int(x) for x in status[3:].split())
         ids = np.frombuffer(shared, np.int64, V, 16 * V)
         points = np.frombuffer(shared, np.float64, 2 * V, 0).reshape(V, 2)
-        tri = Triangulation.from_arrays(points, ele_indices(table, ele, NodeIds(first, ids, bool(contiguous), first)))
+        tri = Triangulation.from_arrays(points, ele_indices(table, ele, NodeIds(first, ids, bool(contiguous), first)),
+                                        neighbors)
     except BaseException:
         child.close()
         raise

@@ -148,7 +148,7 @@ def polylla_fields(tri: Triangulation, num_triangles: int, timed) -> dict:
             bad = _non_simple(polys[0], polys[1])
             if not bad.size:
                 break
-            more = separate(st.separation_pairs(polys, bad), st.area_points, st.tris, walk.parent.copy(), st.region)
+            more = separate(st.separation_pairs(polys, bad), st.area_points, st.tris, st.twins, walk.parent.copy())
             cuts = np.concatenate([cuts, more])
             pos, _, _, _, owner = polygon_rings(polys[0], bad)  # pieces in walk order, each from its first half-edge
             walk, polys, came, pieces = st.restart(polys, bad[owner], polys[2][pos], cuts)

@@ -50,7 +50,7 @@ from ._trees import subtree_sums, tree_levels, tree_links
 
 
 __all__ = ["Repair", "REPAIR_NAMES", "Criterion", "RepairResult", "find_tips", "repair_barriers", "separate_remaining", "mark_cuts", "find_pinches",
-           "find_barriers", "separate", "tree_roots", "subtree_areas", "subtree_areas_of_trees",
+           "find_barriers", "separate", "tree_members", "tree_roots", "subtree_areas", "subtree_areas_of_trees",
            "repair_candidates", "vertex_runs", "tips_at", "pinch_candidates"]
 
 class Repair(str, enum.Enum):
@@ -218,13 +218,17 @@ def pinch_candidates(packed, many, candidates, triangles, region) -> tuple[np.nd
 
 
 def tree_roots(parent: np.ndarray, nodes: np.ndarray) -> np.ndarray:
-    """Root of each of `nodes` in the forest `parent` (a root is its own parent)."""
-    r = np.asarray(nodes)
-    while True:
-        p = parent[r]
-        if (p == r).all():
-            return p
-        r = p
+    """Root of each of `nodes` in the forest `parent` (a root is its own parent), `parent`'s dtype.
+
+    Each step follows the links of the nodes not at their root yet only.
+    """
+    r = parent[np.asarray(nodes)]
+    idx = np.flatnonzero(parent[r] != r)
+    while idx.size:
+        up = parent[r[idx]]
+        r[idx] = up
+        idx = idx[parent[up] != up]
+    return r
 
 
 def _depths(parent: np.ndarray) -> np.ndarray:
@@ -495,7 +499,7 @@ def separate_remaining(rr: RepairResult, candidates, pinch_sites, points, triang
             pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
             if not pairs:
                 return rr
-        cuts = separate(pairs, points, triangles, parent, region)
+        cuts = separate(pairs, points, triangles, twins, parent)
         mark_cuts(frontier, twins, cuts)
         rr = dataclasses.replace(rr, cut_half_edges=np.concatenate([rr.cut_half_edges, cuts]))
 
@@ -611,14 +615,14 @@ def find_barriers(candidates, twins, parent) -> np.ndarray:
     return candidates[same]
 
 
-def separate(pairs, points, triangles, parent, region) -> np.ndarray:
+def separate(pairs, points, triangles, twins, parent) -> np.ndarray:
     """Cut tree links so that the two triangles of every pair end in different polygons.
 
     **Arguments:** `pairs`: list of `(x, y, avoid)`: triangles `x`, `y` of one
     polygon and a set of vertex ids whose incident edges must not be cut (a
     cut at the pinch vertex, or at an end of a barrier edge, would leave the
-    polygon touching itself there). `parent` (the forest) is modified in
-    place; `region` `(T,)` the region of every triangle (a polygon lies in one).
+    polygon touching itself there). `twins` `(3T,)` (real twins); `parent`
+    (the forest) is modified in place.
 
     On the tree path from `x` to `y`, the cut is the allowed link that best
     balances the two parts, in the spirit of the max-area criterion:
@@ -635,8 +639,7 @@ def separate(pairs, points, triangles, parent, region) -> np.ndarray:
         lca_i = next(i for i, t in enumerate(path1) if t in common)
         lca = path1[lca_i]
         path = path1[: lca_i + 1] + path2[: path2.index(lca)][::-1]
-        members = np.flatnonzero(region == region[x])
-        members = members[tree_roots(parent, members) == path1[-1]]
+        members = tree_members(parent, twins, path1[-1])
         local = {int(t): i for i, t in enumerate(members)}
         sub = subtree_areas(np.array([local[int(parent[t])] for t in members]),
                             triangle_areas_of(points, triangles, members))
@@ -659,6 +662,24 @@ def separate(pairs, points, triangles, parent, region) -> np.ndarray:
         parent[best[0]] = best[0]
         cuts.append(best[1])
     return np.array(cuts, dtype=np.int64)
+
+
+def tree_members(parent: np.ndarray, twins: np.ndarray, root: int) -> np.ndarray:
+    """The triangles of the tree of `root` in the forest `parent`, sorted, `(n,)` int64.
+
+    Found level by level down from the root: a tree link joins neighbours, so
+    the children of `t` are the neighbours whose parent is `t`.
+    """
+    nh = twins.shape[0]
+    level, found = np.array([root], dtype=np.int64), []
+    while level.size:
+        found.append(level)
+        t = np.repeat(level, 3)
+        n = twins[3 * t + np.tile(np.arange(3), level.size)]
+        inner = n < nh
+        n, t = n[inner] // 3, t[inner]
+        level = n[parent[n] == t].astype(np.int64)
+    return np.sort(np.concatenate(found))
 
 
 def _ancestors(parent, t):

@@ -39,6 +39,8 @@ from ._triangulation import (
     build_twins,
     double_areas,
     fine_bucket_size,
+    neighbors_by_sorting,
+    neighbors_from_twins,
     used_points,
 )
 
@@ -49,6 +51,8 @@ __all__ = [
     "used_points",
     "COMMENT",
     "build_twins",
+    "neighbors_by_sorting",
+    "neighbors_from_twins",
     "bucket_size",
     "fine_bucket_size",
     "next_half_edge",

@@ -438,6 +438,41 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, sp
     return tw
 
 
+def neighbors_from_twins(twins: np.ndarray) -> np.ndarray:
+    """The neighbours `(T, 3)` int32 of `twins` `(3T,)` (`neighbors[t, j]` opposite vertex `j`, `-1` on
+    the boundary): what `twins_from_neighbors` turns back into these twins."""
+    nh = twins.shape[0]
+    nb = np.empty((nh // 3, 3), np.int32)
+    for j in range(3):
+        t = twins[j::3]
+        nb[:, _OPPOSITE[j]] = np.where(t < nh, t // 3, -1)
+    return nb
+
+
+def neighbors_by_sorting(vertex_numbers) -> np.ndarray | None:
+    """Neighbours `(T, 3)` int32 of triangles given by vertex *numbers*, found by sorting edge keys.
+
+    `vertex_numbers` `(T, 3)`: integers that name each vertex once, in any
+    numbering (a `.ele` file's, before its `.node` file's numbering turns them
+    into indices); neighbours depend on which triangles share two numbers
+    only, so they hold for the indices as well. Same convention as
+    `from_arrays`' `neighbors`. Returns None where sorting cannot tell (no
+    triangles, numbers spread over more than `2^29` values, an edge of three
+    triangles or one shared in one direction): `from_arrays` without
+    neighbours then finds and explains the problem itself.
+    """
+    raw = np.asarray(vertex_numbers)
+    if raw.ndim != 2 or raw.shape[1] != 3 or raw.shape[0] == 0 or raw.dtype.kind not in "iuf":
+        return None
+    lo, hi = raw.min(), raw.max()
+    if not hi - lo < 2**29:  # (False for NaN too)
+        return None
+    try:
+        return neighbors_from_twins(build_twins((raw - lo).astype(np.int32), int(hi - lo) + 1))
+    except ValueError:
+        return None
+
+
 def _explain_bad_neighbors(tris, nb) -> None:
     """Raise the `ValueError` for neighbours that failed the checks (slow path)."""
     nbh = nb[:, _OPPOSITE].reshape(-1)
