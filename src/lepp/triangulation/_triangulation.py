@@ -146,11 +146,22 @@ def _check_all_used(pts: np.ndarray, tris: np.ndarray, neighbors: np.ndarray, me
     )
 
 
+def _renumbered(order: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    """`order.take(tris)` as a 64-byte aligned `(T, 3)` int32 array, in blocks: their `intp` copies
+    of the indices stay small (one of all `3T` would be faulted in first)."""
+    out = aligned_empty(tris.shape, np.int32)
+    for s in blocks(tris.shape[0]):
+        np.take(order, tris[s], out=out[s])
+    return out
+
+
 def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
     """Delaunay triangles and neighbours (`-1` on the boundary) of a checked point set.
 
     `pts` `(V, 2)` float64, normalised (`lepp.triangulation.normalized_points`):
     Triangle's exact predicates then neither overflow nor underflow.
+    Triangle's triangles come as a 64-byte aligned `(T, 3)` int32 array of
+    our own (mapped back from `slab_order` in blocks).
     """
     p64 = np.ascontiguousarray(pts, dtype=np.float64)
     if method == "triangle":
@@ -160,7 +171,7 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
         out = tr.triangulate({"vertices": p64 if order is None else p64.take(order, axis=0)}, "nQ")
         if out["vertices"].shape[0] != pts.shape[0]:
             raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
-        tris = out["triangles"] if order is None else order.take(out["triangles"])
+        tris = aligned_copy(out["triangles"], np.int32) if order is None else _renumbered(order, out["triangles"])
         del out["vertices"], order
         _check_all_used(pts, tris, out["neighbors"], method)
         return tris, out["neighbors"]
@@ -792,7 +803,7 @@ class Triangulation:
             return cls._from_checked_points(pts, geo, tris, nb, False, reorder)
         # Triangle decides with exact predicates: its triangles turn counter-clockwise and make a disk,
         # which the checks of `from_arrays` would only confirm (its neighbours are still checked)
-        return cls._trusted(pts, aligned_copy(tris, np.int32), nb, reorder)
+        return cls._trusted(pts, tris, nb, reorder)
 
     @classmethod
     def from_triangle_files(cls, node, ele=None, neigh=None) -> "Triangulation":
