@@ -168,11 +168,11 @@ def _delaunay(pts: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:
         import triangle as tr
 
         order = slab_order(p64[:, 0])  # the same triangles, sooner (lepp._accel._order)
-        out = tr.triangulate({"vertices": p64 if order is None else p64.take(order, axis=0)}, "nQ")
-        if out["vertices"].shape[0] != pts.shape[0]:
-            raise RuntimeError("Triangle changed the vertex set; cannot map triangles back")
+        # n: neighbours; N, B: no copy of the vertices and their markers back (a duplicate point stays in
+        # Triangle's numbering, unused by any triangle: `_check_all_used` names it)
+        out = tr.triangulate({"vertices": p64 if order is None else p64.take(order, axis=0)}, "nQNB")
         tris = aligned_copy(out["triangles"], np.int32) if order is None else _renumbered(order, out["triangles"])
-        del out["vertices"], order
+        del order
         _check_all_used(pts, tris, out["neighbors"], method)
         return tris, out["neighbors"]
     if method == "scipy":
