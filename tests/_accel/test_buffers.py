@@ -27,3 +27,38 @@ def test_blocks_cover_the_range_once():
         covered = np.concatenate([np.arange(s.start, s.stop) for s in parts]) if parts else np.zeros(0, int)
         np.testing.assert_array_equal(covered, np.arange(start, n))
         assert all(0 < s.stop - s.start <= size for s in parts)
+
+
+_RESTART = """
+import os
+print(os.environ.get("GLIBC_TUNABLES"), flush=True)
+from lepp._accel import restart_with_malloc_huge_pages
+restart_with_malloc_huge_pages()
+print("returned", flush=True)
+"""
+
+
+def test_restart_with_malloc_huge_pages_once_unless_the_environment_chooses():
+    """The process starts again once with glibc's tunable added to the user's; a tunable or NumPy setting
+    of the user's own means no restart."""
+    import os
+    import subprocess
+    import sys
+
+    from lepp._accel import MALLOC_HUGE_PAGES
+    from lepp._accel._buffers import _glibc_at_least  # internal: whether this libc has the tunable
+
+    def run(**env):
+        base = {k: v for k, v in os.environ.items() if k not in ("GLIBC_TUNABLES", "NUMPY_MADVISE_HUGEPAGE")}
+        r = subprocess.run([sys.executable, "-c", _RESTART], env={**base, **env}, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        return r.stdout.splitlines()
+
+    if _glibc_at_least(2, 35):
+        assert run() == ["None", MALLOC_HUGE_PAGES, "returned"]
+        assert run(GLIBC_TUNABLES="glibc.malloc.arena_max=2") == [
+            "glibc.malloc.arena_max=2", f"glibc.malloc.arena_max=2:{MALLOC_HUGE_PAGES}", "returned"]
+    else:
+        assert run() == ["None", "returned"]
+    assert run(GLIBC_TUNABLES="glibc.malloc.hugetlb=0") == ["glibc.malloc.hugetlb=0", "returned"]
+    assert run(NUMPY_MADVISE_HUGEPAGE="0") == ["None", "returned"]

@@ -9,6 +9,10 @@ temporaries stay small: in cache, and in memory the allocator reuses. A
 fresh large temporary has its pages faulted in on first touch, which on a
 virtual machine can cost more than the arithmetic (docs/performance.md).
 
+`restart_with_malloc_huge_pages()` starts the `lepp` program again, for
+large inputs, with glibc's malloc asking for huge pages too (XLA's and
+Triangle's buffers).
+
 `huge_pages(False)` stops NumPy from asking for transparent huge pages for
 its large arrays: where the kernel compacts memory to serve them on the
 fault (`defrag` set to `madvise`, a common default), a fault can stall, and
@@ -22,10 +26,12 @@ instead.
 from __future__ import annotations
 
 import os
+import sys
 
 import numpy as np
 
-__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS"]
+__all__ = ["aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS",
+           "MALLOC_HUGE_PAGES", "restart_with_malloc_huge_pages"]
 
 #: Items per block of `blocks`: temporaries of a few MB.
 BLOCK = 1 << 16
@@ -52,6 +58,41 @@ def huge_pages(enabled: bool) -> bool:
         return False
     _set_madvise_hugepage(bool(enabled))
     return True
+
+
+#: glibc's tunable that makes its malloc ask for transparent huge pages (glibc 2.35 and later).
+MALLOC_HUGE_PAGES = "glibc.malloc.hugetlb=1"
+
+
+def restart_with_malloc_huge_pages() -> None:
+    """Start this program again with glibc's malloc asking for transparent huge pages, if it pays and can.
+
+    `huge_pages` reaches NumPy's arrays only; XLA:CPU's buffers and
+    Triangle's come from malloc, whose `GLIBC_TUNABLES` are read only when a
+    process starts. So this sets `glibc.malloc.hugetlb=1` and replaces the
+    process by the same command line (`os.execve` of `sys.orig_argv`: same
+    pid, same open files). The caller decides that the input is large enough
+    to pay for a second start (`HUGE_PAGES_MIN_POINTS`; docs/performance.md).
+    Returns, doing nothing, where it is set already, where the environment
+    chooses itself (`GLIBC_TUNABLES` naming `glibc.malloc.hugetlb`, or
+    `NUMPY_MADVISE_HUGEPAGE`), or off Linux with glibc 2.35 or later.
+    """
+    tunables = os.environ.get("GLIBC_TUNABLES", "")
+    if "glibc.malloc.hugetlb" in tunables or "NUMPY_MADVISE_HUGEPAGE" in os.environ or not _glibc_at_least(2, 35):
+        return
+    env = {**os.environ, "GLIBC_TUNABLES": f"{tunables}:{MALLOC_HUGE_PAGES}" if tunables else MALLOC_HUGE_PAGES}
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    os.execve(sys.executable, sys.orig_argv, env)
+
+
+def _glibc_at_least(major: int, minor: int) -> bool:
+    """Whether this is Linux with glibc `major.minor` or later."""
+    try:
+        name, version = os.confstr("CS_GNU_LIBC_VERSION").split()
+        return sys.platform == "linux" and name == "glibc" and tuple(map(int, version.split(".")[:2])) >= (major, minor)
+    except (AttributeError, ValueError, OSError):
+        return False
 
 
 def aligned_empty(shape, dtype, align: int = 64) -> np.ndarray:

@@ -59,7 +59,7 @@ import time
 import traceback
 from typing import Callable, Iterator
 
-from .._accel import HUGE_PAGES_MIN_POINTS, executable_cache, huge_pages
+from .._accel import HUGE_PAGES_MIN_POINTS, executable_cache, huge_pages, restart_with_malloc_huge_pages
 from ..polygons import REPAIR_NAMES
 from ._errors import CLIError
 from ._xla_log import live_stderr, xla_log_filtered
@@ -374,6 +374,20 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
             args.vertex_text.close()
 
 
+def _announced_points(args: argparse.Namespace) -> int:
+    """The number of points the input announces before it is read: `--random N`, or the header of a
+    `.node` file (0 where unknown)."""
+    if getattr(args, "random", None) is not None:
+        return args.random
+    path = getattr(args, "input", None)
+    if isinstance(path, str) and path.endswith(".node"):
+        from ._background_read import _header
+
+        head = _header(path, 1)
+        return head[0] if head else 0
+    return 0
+
+
 def _num_points(data) -> int:
     """The number of points of `load_input`'s data (a point array or a `Triangulation`)."""
     return int(data.num_points if hasattr(data, "num_points") else len(data))
@@ -499,7 +513,9 @@ def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.own_process = argv is None  # the program itself: it may fork a reader (lepp.cli._background_read)
-    if args.own_process:  # a process-wide NumPy setting: only in lepp's own process (lepp._accel)
+    if args.own_process:  # process-wide settings: only in lepp's own process (lepp._accel)
+        if _announced_points(args) >= HUGE_PAGES_MIN_POINTS:
+            restart_with_malloc_huge_pages()  # returns where it is set already or cannot be
         huge_pages(getattr(args, "random", None) is not None and args.random >= HUGE_PAGES_MIN_POINTS)
     if args.command is None:
         parser.print_help(sys.stderr)
