@@ -97,6 +97,12 @@ def test_off_chunked_equals_whole(monkeypatch):
     whole = lepp.io.off_bytes(pts, offsets, vertices)
     monkeypatch.setattr(_io, "_CHUNK", 37)
     assert lepp.io.off_bytes(pts, offsets, vertices) == whole == _python_off(pts, offsets, vertices).encode()
+    from lepp._accel import THREAD_MIN_WORK
+
+    monkeypatch.setattr(_io, "_WINDOW", 101)  # windows of polygon lines, each in two halves in two threads
+    for threshold in (1, 1 << 62):
+        monkeypatch.setitem(THREAD_MIN_WORK, "OFF lines", threshold)
+        assert lepp.io.off_bytes(pts, offsets, vertices) == whole
 
 
 def test_off_float32_points(tmp_path):

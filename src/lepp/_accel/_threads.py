@@ -21,14 +21,16 @@ __all__ = ["THREAD_MIN_WORK", "threads_pay_off", "halves", "Beside", "side_by_si
 #: name the places: `Triangulation.from_arrays` building twins beside its
 #: corner scan (triangles), linking the twin pairs in two halves
 #: (triangles), twins from neighbours in two halves on the trusted path
-#: (`from_points`, `trusted=True`; triangles), and the boundary tree walk in
-#: two halves (polygons). Each is kept by a same-run A/B of its phase
+#: (`from_points`, `trusted=True`; triangles), the boundary tree walk in
+#: two halves (polygons), and the polygon lines of an OFF file in two halves
+#: of each window (polygons). Each is kept by a same-run A/B of its phase
 #: (docs/performance.md, "Threads"); the repair's two threads saved too little and were removed.
 THREAD_MIN_WORK = {
     "twins": 1 << 15,
     "twin links": 1 << 15,
     "twins from neighbours": 1 << 15,
     "tree walk": 1 << 13,
+    "OFF lines": 1 << 16,
 }
 
 

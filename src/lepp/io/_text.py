@@ -6,7 +6,8 @@ lines:
 - **Writing.** Numbers are formatted into uint8 matrices, one row per
   number, with NUL (0) in unused positions (`_int_chars`, `_float_chars`);
   a file is the rows of such fields and literals laid side by side, with the
-  NULs dropped by one boolean mask (`_join`), in chunks of `_CHUNK` rows.
+  NULs dropped by one boolean mask (`_join`), in chunks of `_CHUNK` rows;
+  large OFF files' polygon lines in two threads (place `"OFF lines"`).
   Floats are written as Python's `"%.17g"` writes them (17 significant
   digits, so reading them back gives the same float64 bits): the 17 digits
   come from a double-double product with a correctly rounded table of powers
@@ -33,6 +34,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from .._accel import halves, side_by_side
 from ..triangulation import COMMENT, first_bad_token, parse_numbers, read_bytes
 from ._atomic import _atomic_write
 
@@ -294,6 +296,16 @@ def _vertex_lines(pts: np.ndarray) -> bytes:
 
 
 _CHUNK = 1 << 14  # rows per formatting pass: temporaries stay in cache
+_WINDOW = 1 << 18  # polygons per window of `off_chunks`: the text held at once stays small
+
+
+def _polygon_chunks(offsets: np.ndarray, vertices: np.ndarray, lo: int, hi: int) -> bytes:
+    """The polygon lines of polygons `lo..hi-1` of CSR `offsets`, `vertices`, in passes of `_CHUNK` polygons."""
+    out = []
+    for j in range(lo, hi, _CHUNK):
+        o = offsets[j : min(j + _CHUNK, hi) + 1]
+        out.append(_polygon_lines(o - o[0], vertices[o[0] : o[-1]]))
+    return b"".join(out)
 
 
 def _as_off_points(points) -> np.ndarray:
@@ -326,12 +338,18 @@ def off_chunks(points, offsets, vertices, vertex_text=None):
         raise ValueError("polygon vertex index out of range")
     yield f"OFF\n{V} {P} 0\n".encode()
     if vertex_text is None:
-        yield from off_vertex_chunks(pts)
+        yield from _in_windows(V, lambda lo, hi: b"".join(off_vertex_chunks(pts[lo:hi])))
     else:
         yield vertex_text
-    for j in range(0, P, _CHUNK):
-        o = offsets[j : j + _CHUNK + 1]
-        yield _polygon_lines(o - o[0], vertices[o[0] : o[-1]])
+    yield from _in_windows(P, lambda lo, hi: _polygon_chunks(offsets, vertices, lo, hi))
+
+
+def _in_windows(n: int, text_of):
+    """`text_of(lo, hi)` over windows of `_WINDOW` of `n` rows, each in two halves side by side where that pays
+    (place `"OFF lines"`, `lepp._accel`), as an iterator of `bytes` in row order."""
+    for j in range(0, n, _WINDOW):
+        m = min(_WINDOW, n - j)
+        yield from side_by_side([lambda s=s: text_of(j + s.start, j + s.stop) for s in halves(m, "OFF lines", n)])
 
 
 def off_file_chunks(mesh, vertex_text=None):
