@@ -22,8 +22,8 @@ __all__ = ["THREAD_MIN_WORK", "threads_pay_off", "halves", "Beside", "side_by_si
 #: corner scan (triangles), linking the twin pairs in two halves
 #: (triangles), twins from neighbours in two halves on the trusted path
 #: (`from_points`, `trusted=True`; triangles), the boundary tree walk in
-#: two halves (polygons), and the polygon lines of an OFF file in two halves
-#: of each window (polygons). Each is kept by a same-run A/B of its phase
+#: two halves (polygons), and the vertex and polygon lines of an OFF file in
+#: two halves of each window (rows). Each is kept by a same-run A/B of its phase
 #: (docs/performance.md, "Threads"); the repair's two threads saved too little and were removed.
 THREAD_MIN_WORK = {
     "twins": 1 << 15,

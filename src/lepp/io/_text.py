@@ -7,7 +7,8 @@ lines:
   number, with NUL (0) in unused positions (`_int_chars`, `_float_chars`);
   a file is the rows of such fields and literals laid side by side, with the
   NULs dropped by one boolean mask (`_join`), in chunks of `_CHUNK` rows;
-  large OFF files' polygon lines in two threads (place `"OFF lines"`).
+  a large OFF file's vertex and polygon lines in two threads (place
+  `"OFF lines"`).
   Floats are written as Python's `"%.17g"` writes them (17 significant
   digits, so reading them back gives the same float64 bits): the 17 digits
   come from a double-double product with a correctly rounded table of powers
@@ -296,7 +297,7 @@ def _vertex_lines(pts: np.ndarray) -> bytes:
 
 
 _CHUNK = 1 << 14  # rows per formatting pass: temporaries stay in cache
-_WINDOW = 1 << 18  # polygons per window of `off_chunks`: the text held at once stays small
+_WINDOW = 1 << 18  # rows (vertices, polygons) per window of `off_chunks`: the text held at once stays small
 
 
 def _polygon_chunks(offsets: np.ndarray, vertices: np.ndarray, lo: int, hi: int) -> bytes:
