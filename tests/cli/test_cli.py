@@ -440,3 +440,22 @@ def test_announced_points_decide_the_restart(tmp_path):
                            ([str(tmp_path / "missing.node")], 0)):
         argv = argv if argv[0] == "mesh" else ["mesh", *argv, "-o", "x.off"]
         assert _cli._announced_points(parser.parse_args(argv)) == expected
+
+
+def test_only_the_lepp_program_starts_again(monkeypatch):
+    """The restart with malloc's huge pages repeats the command line: only for the `lepp` script or `python -m
+    lepp`, never for another program that calls `main()` (here: pytest)."""
+    assert not _cli._started_as_lepp()
+    import importlib.util
+    import types
+
+    as_module = types.ModuleType("__main__")
+    as_module.__spec__ = importlib.util.find_spec("lepp.__main__")  # what `python -m lepp` makes `__main__`
+    monkeypatch.setitem(sys.modules, "__main__", as_module)
+    assert _cli._started_as_lepp()
+    monkeypatch.undo()
+    monkeypatch.setattr(sys, "argv", ["/somewhere/bin/lepp", "mesh"])  # the console script
+    assert _cli._started_as_lepp()
+    code = "import sys, lepp.cli._main as m; print(m._started_as_lepp())"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.strip() == "False", r.stderr

@@ -374,6 +374,14 @@ def mesh_command(args: argparse.Namespace, ui: UI) -> int:
             args.vertex_text.close()
 
 
+def _started_as_lepp() -> bool:
+    """Whether this process was started as the `lepp` program (its script, or `python -m lepp`): only then does
+    starting it again with the same command line repeat nothing but lepp (a script of the user's that calls
+    `main()` would run again from its start)."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    return os.path.basename(sys.argv[0]) in ("lepp", "lepp.exe") or getattr(spec, "name", None) == "lepp.__main__"
+
+
 def _announced_points(args: argparse.Namespace) -> int:
     """The number of points the input announces before it is read: `--random N`, or the header of a
     `.node` file (0 where unknown)."""
@@ -514,7 +522,7 @@ def _run(argv: list[str] | None) -> int:
     args = parser.parse_args(argv)
     args.own_process = argv is None  # the program itself: it may fork a reader (lepp.cli._background_read)
     if args.own_process:  # process-wide settings: only in lepp's own process (lepp._accel)
-        if _announced_points(args) >= HUGE_PAGES_MIN_POINTS:
+        if _started_as_lepp() and _announced_points(args) >= HUGE_PAGES_MIN_POINTS:
             restart_with_malloc_huge_pages()  # returns where it is set already or cannot be
         huge_pages(getattr(args, "random", None) is not None and args.random >= HUGE_PAGES_MIN_POINTS)
     if args.command is None:
