@@ -433,10 +433,12 @@ def test_announced_points_decide_the_restart(tmp_path):
     huge pages is for large ones); other inputs announce none."""
     write_node(tmp_path / "t.node", np.random.default_rng(0).random((5, 2)))
     (tmp_path / "big.node").write_text("# a comment\n6000000 2 0 0\n")
+    (tmp_path / "BIG.NODE").write_text("7000000 2 0 0\n")  # the suffix in any case, as the reader takes it
     np.save(tmp_path / "p.npy", np.zeros((10, 2)))
     parser = _cli.build_parser()
     for argv, expected in ((["mesh", "--random", "1e7", "-o", "x.off"], 10**7), ([str(tmp_path / "t.node")], 5),
-                           ([str(tmp_path / "big.node")], 6000000), ([str(tmp_path / "p.npy")], 0),
+                           ([str(tmp_path / "big.node")], 6000000), ([str(tmp_path / "BIG.NODE")], 7000000),
+                           ([str(tmp_path / "p.npy")], 0),
                            ([str(tmp_path / "missing.node")], 0)):
         argv = argv if argv[0] == "mesh" else ["mesh", *argv, "-o", "x.off"]
         assert _cli._announced_points(parser.parse_args(argv)) == expected

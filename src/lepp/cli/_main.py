@@ -388,7 +388,7 @@ def _announced_points(args: argparse.Namespace) -> int:
     if getattr(args, "random", None) is not None:
         return args.random
     path = getattr(args, "input", None)
-    if isinstance(path, str) and path.endswith(".node"):
+    if isinstance(path, str) and path.lower().endswith(".node"):  # as `load_input` tells a `.node` file
         from ._background_read import _header
 
         head = _header(path, 1)
