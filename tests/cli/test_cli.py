@@ -383,6 +383,31 @@ def test_subprocess_random_vertex_text_beside(tmp_path):
         == (tmp_path / "api.off").read_bytes()
 
 
+
+def test_vertex_text_pieces_are_given_back(monkeypatch):
+    """The child's vertex text reaches the writer in pieces, each freed once the next is taken (not held whole)."""
+    import mmap
+
+    from lepp.cli import _background_read as br  # internals: the shared buffer's reader has no public name
+
+    page = mmap.PAGESIZE
+    monkeypatch.setattr(br, "_PIECE", 2 * page)
+    text = bytes(np.random.default_rng(0).integers(1, 256, 5 * page + 123, dtype=np.uint8))
+    shared = mmap.mmap(-1, 8 * page)
+    shared[: len(text)] = text
+    pieces = br._given_back(shared, len(text))
+    first = next(pieces)
+    assert bytes(first) == text[: 2 * page] and shared[: 2 * page] == text[: 2 * page]  # not freed while in use
+    rest = [bytes(p) for p in pieces]  # taken one after the other, as the OFF writer does
+    assert b"".join([text[: 2 * page]] + rest) == text
+    assert [len(p) for p in rest] == [2 * page, page + 123]
+    with pytest.raises(ValueError):  # a piece is released once the next is taken
+        bytes(first)
+    assert shared[: len(text)] == bytes(len(text))  # every page was given back (MADV_REMOVE zero-fills)
+    chunks = lepp.io.off_chunks(np.zeros((2, 2)) + [[0, 0], [1, 0]], np.array([0]), np.zeros(0, np.int64),
+                                iter([b"0 0 0\n", b"1 0 0\n"]))
+    assert b"".join(chunks) == b"OFF\n2 0 0\n0 0 0\n1 0 0\n"
+
 def test_background_read_header_and_fallback(tmp_path, points):
     """In this process (JAX already running) the files are read here; headers parse with comments."""
     # internals: the header peek and the reader of the forked background read have no public name

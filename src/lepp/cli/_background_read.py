@@ -132,9 +132,15 @@ def _send(fd: int, payload: bytes) -> None:
 class VertexText:
     """The OFF vertex lines of the points, formatted by the reading child after it handed them over.
 
-    `result()` waits for them and returns `bytes`-like text (a memoryview),
-    or None if the child could not produce them (then format them here);
-    `close()` stops the child if the text is not wanted. Host only.
+    `result()` waits for them and returns the text as an iterator of
+    `bytes`-like pieces (memoryviews of the shared buffer), or None if the
+    child could not produce them (then format them here); `close()` stops
+    the child if the text is not wanted. Host only.
+
+    The text is read once, on its way to the output file: each piece is
+    valid until the next one is taken, and its memory is then given back
+    (`_given_back`), so that this process never holds the pages of the
+    whole text (400 MB at 1e7 points) beside the mesh.
     """
 
     def __init__(self, child: _Child | None, shared: mmap.mmap | None):
@@ -148,12 +154,33 @@ class VertexText:
         self._child = None
         if msg is None or not msg.startswith(b"text:"):
             return None
-        return memoryview(self._shared)[: int(msg[len(b"text:") :])]
+        return _given_back(self._shared, int(msg[len(b"text:") :]))
 
     def close(self) -> None:
         if self._child is not None:
             self._child.close()
             self._child = None
+
+
+#: Bytes of vertex text written before their pages are given back (a multiple of the page size).
+_PIECE = 1 << 24
+
+
+def _given_back(shared: mmap.mmap, n: int):
+    """The first `n` bytes of `shared` in pieces of `_PIECE`; the pages of each are freed (`MADV_REMOVE`, where
+    the system has it) once the next piece is taken: the caller has written it out by then."""
+    view = memoryview(shared)
+    try:
+        for start in range(0, n, _PIECE):
+            piece = view[start : min(start + _PIECE, n)]
+            yield piece
+            piece.release()
+            try:
+                shared.madvise(mmap.MADV_REMOVE, start, min(_PIECE, n - start))
+            except (AttributeError, OSError, ValueError):  # no such advice here: the pages stay until the end
+                pass
+    finally:
+        view.release()
 
 
 _LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n"

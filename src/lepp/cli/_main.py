@@ -460,7 +460,7 @@ def _seconds_since_process_start() -> float:
         return 0.0
 
 
-def _enable_compilation_cache() -> bool:
+def _enable_kernel_caches() -> bool:
     """Turn on the caches of compiled kernels (see the module docstring); True if on."""
     if os.environ.get("LEPP_NO_COMPILE_CACHE", "") not in ("", "0"):
         return False
@@ -531,7 +531,7 @@ def _run(argv: list[str] | None) -> int:
     ui = UI(verbose=args.verbose, quiet=args.quiet)
     ui.t_start = t_start
     ui.times["startup"] = startup
-    cached = _enable_compilation_cache()
+    cached = _enable_kernel_caches()
     try:
         with xla_log_filtered() if cached else contextlib.nullcontext():
             return COMMANDS[args.command].run(args, ui) or 0

@@ -327,7 +327,8 @@ def off_chunks(points, offsets, vertices, vertex_text=None):
     """The OFF text of CSR polygons over `points`, as an iterator of `bytes` (see `write_off`).
 
     `vertex_text`: the vertex lines, if already formatted (`off_vertex_chunks`
-    joined, e.g. by another process while this one meshed).
+    joined, e.g. by another process while this one meshed): `bytes`-like, or
+    an iterable of `bytes`-like pieces in order (each yielded as it comes).
     """
     pts = _as_off_points(points)
     offsets = np.asarray(offsets, dtype=np.int64)
@@ -340,8 +341,10 @@ def off_chunks(points, offsets, vertices, vertex_text=None):
     yield f"OFF\n{V} {P} 0\n".encode()
     if vertex_text is None:
         yield from _in_windows(V, lambda lo, hi: b"".join(off_vertex_chunks(pts[lo:hi])))
-    else:
+    elif isinstance(vertex_text, (bytes, bytearray, memoryview)):
         yield vertex_text
+    else:
+        yield from vertex_text
     yield from _in_windows(P, lambda lo, hi: _polygon_chunks(offsets, vertices, lo, hi))
 
 
