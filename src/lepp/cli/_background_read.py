@@ -140,7 +140,7 @@ class VertexText:
     The text is read once, on its way to the output file: each piece is
     valid until the next one is taken, and its memory is then given back
     (`_given_back`), so that this process never holds the pages of the
-    whole text (400 MB at 1e7 points) beside the mesh.
+    whole text beside the mesh (its peak memory: docs/performance.md).
     """
 
     def __init__(self, child: _Child | None, shared: mmap.mmap | None):
