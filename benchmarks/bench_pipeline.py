@@ -24,6 +24,7 @@ state.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import os
 import statistics
@@ -71,13 +72,16 @@ def main() -> None:
         tri = lepp.Triangulation.from_arrays(pts, tris)
         t_first = once(lambda: lepp.mesh(tri, repair=args.repair))[0]
         phases = {"labels_regions": [], "repair": [], "boundary": [], "total": []}
+        cpu = {k: [] for k in phases}
         for _ in range(args.repeats):
-            t0 = time.perf_counter()
-            m = lepp.mesh(tri, repair=args.repair)
+            t0, c0 = time.perf_counter(), time.process_time()
+            m = lepp.mesh(tri, repair=args.repair, progress=lambda phase: cpu_timed(cpu.setdefault(phase, [])))
             phases["total"].append(time.perf_counter() - t0)
+            cpu["total"].append(time.process_time() - c0)
             for k in ("labels_regions", "repair", "boundary"):
                 phases[k].append(m.timings[k])
         med = {k: statistics.median(v) for k, v in phases.items()}
+        med_cpu = {k: 1e3 * statistics.median(cpu[k]) for k in phases}
         row = (n, t_tri, t_sort, t_nb, t_first, med["labels_regions"], med["repair"], med["boundary"],
                med["total"], t_sort + med["total"])
         print(f"{row[0]:>14d} " + " ".join(f"{1e3 * x:>14.1f}" for x in row[1:]))
@@ -85,6 +89,16 @@ def main() -> None:
         print(f"{'':>14s} triangles {c['triangles']}, regions {c['terminal_edge_regions']}, "
               f"tips {c['barrier_edge_tips']}, polygons {c['polygons']}, hash {mesh_hash(m)}")
         print(f"{'':>14s} longest: {longest_row(tri, args.repeats)}")
+        print(f"{'':>14s} CPU time of the process (both cores), ms: "
+              + ", ".join(f"{k} {v:.1f}" for k, v in med_cpu.items()))
+
+
+@contextlib.contextmanager
+def cpu_timed(into: list):
+    """Append the process's CPU seconds spent in the block (all threads) to `into`."""
+    c0 = time.process_time()
+    yield
+    into.append(time.process_time() - c0)
 
 
 def mesh_hash(m) -> str:
