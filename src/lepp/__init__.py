@@ -24,55 +24,13 @@ are listed in docs/changelog.md.
 
 import importlib as _importlib
 
-from . import analysis, batch, errors, io, kernels, polygons, studies, triangulation, vem  # the subpackages
-from .analysis import RegionAnalysis, analyze, longest_edges_exact
-from .batch import mesh_batch
-from .errors import KernelError, MeshError
-from .io import (
-    PSLG,
-    mesh_domain,
-    read_off,
-    read_points,
-    read_poly,
-    read_polygons,
-    read_triangulation,
-    triangulate_pslg,
-    write_mesh,
-    write_off,
-    write_stats_json,
-)
-from .polygons import PolygonMesh, mesh
-from .studies import plot_mesh, polygon_quality, stats_table, voronoi_cells
-from .triangulation import Triangulation
-
+from ._namespace import lazy_namespace as _lazy_namespace
 from ._version import __version__
 
-__all__ = [
-    "mesh",
-    "mesh_batch",
-    "PolygonMesh",
-    "Triangulation",
-    "analyze",
-    "RegionAnalysis",
-    "longest_edges_exact",
-    "read_points",
-    "read_triangulation",
-    "read_polygons",
-    "read_off",
-    "write_off",
-    "write_mesh",
-    "write_stats_json",
-    "PSLG",
-    "read_poly",
-    "triangulate_pslg",
-    "mesh_domain",
-    "polygon_quality",
-    "plot_mesh",
-    "stats_table",
-    "voronoi_cells",
-    "KernelError",
-    "MeshError",
-]
+# The names of `__init__.pyi` (`__all__`) and the subpackages, each imported when first used: `import lepp`
+# imports no subpackage, and `import lepp.cli` does not import JAX before the `lepp` program has forked its
+# file reader (lepp._namespace).
+_lazy_getattr, _lazy_dir, __all__ = _lazy_namespace(__name__, __file__)
 
 # old top-level names -> their subpackage (kept for one release; docs/changelog.md)
 _MOVED = {
@@ -101,8 +59,8 @@ _HOME = {name: pkg for pkg, names in _MOVED.items() for name in names}
 def __getattr__(name):
     if name in _HOME:
         return getattr(_importlib.import_module(f".{_HOME[name]}", __name__), name)
-    raise AttributeError(f"module 'lepp' has no attribute {name!r}")
+    return _lazy_getattr(name)
 
 
 def __dir__():
-    return sorted(set(globals()) | set(_HOME))
+    return sorted(set(_lazy_dir()) | set(_HOME))

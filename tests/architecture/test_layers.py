@@ -20,6 +20,7 @@ SRC = pathlib.Path(lepp.__file__).parent
 
 #: Floors, lowest first: a module may import from its own folder and from lower floors only.
 FLOORS = {
+    "_namespace": -1,  # the lazy package namespaces, below all
     "errors": 0, "_accel": 0, "_version": 0,
     "triangulation": 1,
     "kernels": 2,
@@ -33,13 +34,16 @@ FLOORS = {
 
 
 def modules():
-    for path in sorted(SRC.rglob("*.py")):
+    """Every module and stub (a lazy package's `__init__.pyi` names what it imports: lepp._namespace)."""
+    for path in sorted([*SRC.rglob("*.py"), *SRC.rglob("*.pyi")]):
         rel = path.relative_to(SRC)
         yield rel, ast.parse(path.read_text(), str(path))
 
 
 def folder(rel: pathlib.PurePath) -> str:
-    return rel.parts[0].removesuffix(".py") if len(rel.parts) > 1 or rel.name != "__init__.py" else ""
+    if len(rel.parts) == 1 and rel.name in ("__init__.py", "__init__.pyi"):
+        return ""
+    return rel.parts[0].removesuffix(".py")
 
 
 def imports(rel, tree):
@@ -131,3 +135,26 @@ def test_the_top_level_is_small_and_the_old_names_are_listed():
 @pytest.mark.parametrize("name", sorted(lepp.__all__))
 def test_every_top_level_name_resolves(name):
     assert getattr(lepp, name) is not None
+
+
+LAZY = ["lepp", "lepp.triangulation", "lepp._accel", "lepp.io"]  # lepp._namespace
+
+
+@pytest.mark.parametrize("package", LAZY)
+def test_lazy_namespaces_give_their_modules_names(package):
+    """Every name a lazy package's `__init__.pyi` imports is that module's object, found through the package;
+    its `__all__` is the stub's; an unknown name is an `AttributeError`."""
+    import importlib
+
+    pkg = importlib.import_module(package)
+    stub = pathlib.Path(pkg.__file__).with_suffix(".pyi")
+    listed = set()
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.ImportFrom):
+            for a in node.names:
+                home = importlib.import_module(f"{package}.{node.module or a.name}")
+                assert getattr(pkg, a.name) is (getattr(home, a.name) if node.module else home), a.name
+                listed.add(a.name)
+    assert set(pkg.__all__) <= listed <= set(dir(pkg))
+    assert len(pkg.__all__) == len(set(pkg.__all__))
+    assert not hasattr(pkg, "no_such_name")

@@ -408,6 +408,60 @@ def test_vertex_text_pieces_are_given_back(monkeypatch):
                                 iter([b"0 0 0\n", b"1 0 0\n"]))
     assert b"".join(chunks) == b"OFF\n2 0 0\n0 0 0\n1 0 0\n"
 
+_EARLY_SCRIPT = r"""
+import os, sys
+import numpy as np
+from lepp.cli import _background_read as br  # internals: the early reader has no public name
+
+a, b = sys.argv[1], sys.argv[2]
+early = br.start_early(["mesh", a + ".node", "-o", "x.off"])
+assert early is not None and "jax" not in sys.modules  # forked before JAX
+import lepp
+
+def same(tri, base):
+    ref = lepp.Triangulation.from_triangle_files(base + ".node")
+    return all(np.array_equal(getattr(tri, k), getattr(ref, k)) for k in ("points", "triangles", "twins"))
+
+tri, text = br.read_triangle_files(a + ".node", a + ".ele", vertex_text=True, fork=True, early=early)
+lines = b"".join(bytes(p) for p in text.result())  # each piece is freed once the next is taken
+assert same(tri, a) and early.child is None  # taken over
+assert lines == b"".join(bytes(c) for c in lepp.io.off_vertex_chunks(tri.points))
+early = br.start_early(["mesh", a + ".node"])
+pid = early.child.pid
+tri, text = br.read_triangle_files(b + ".node", b + ".ele", fork=False, early=early)  # not the files it reads
+assert same(tri, b) and text.result() is None and early.child is None
+try:
+    os.waitpid(pid, os.WNOHANG)
+    raise AssertionError("the early child was not reaped")
+except ChildProcessError:
+    pass
+def broken(path):
+    raise MemoryError
+br.ele_table = broken  # the child fails otherwise than on the input: all read here
+early = br.start_early(["mesh", a + ".node"])
+tri, text = br.read_triangle_files(a + ".node", a + ".ele", vertex_text=True, fork=True, early=early)
+assert same(tri, a) and text.result() is None
+print("ok")
+"""
+
+
+def test_early_reader(tmp_path, points):
+    """`lepp.cli.main()` forks its reader before JAX is imported (`start_early`): taken over when the command
+    reads those files (the same triangulation and vertex lines), stopped and reaped when it does not, and the
+    files read here when the child fails. In a fresh interpreter, as the program runs it."""
+    pts, tris = delaunay(points)
+    write_node(tmp_path / "a.node", pts)
+    write_ele(tmp_path / "a.ele", tris)
+    write_node(tmp_path / "b.node", pts[::-1])
+    write_ele(tmp_path / "b.ele", len(pts) - 1 - tris)
+    r = subprocess.run([sys.executable, "-c", _EARLY_SCRIPT, str(tmp_path / "a"), str(tmp_path / "b")],
+                       env={**os.environ, "LEPP_BACKGROUND_READ_MIN": "0"}, capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout == "ok\n", r.stderr
+    r = subprocess.run([sys.executable, "-c", "import sys, lepp.cli._background_read; print('jax' in sys.modules)"],
+                       capture_output=True, text=True)
+    assert r.stdout == "False\n", r.stderr
+
+
 def test_background_read_header_and_fallback(tmp_path, points):
     """In this process (JAX already running) the files are read here; headers parse with comments."""
     # internals: the header peek and the reader of the forked background read have no public name

@@ -8,13 +8,8 @@ one threading policy; `LEPP_NO_THREADS=1` (or a one-CPU affinity) turns
 every thread off.
 """
 
-from ._buffers import (BLOCK, HUGE_PAGES_MIN_POINTS, MALLOC_HUGE_PAGES, aligned_copy, aligned_empty, blocks, huge_pages,
-                       padded, restart_with_malloc_huge_pages)
-from ._executables import executable_cache, jit
-from ._order import SLAB_ORDER_MIN_POINTS, slab_order
-from ._threads import THREAD_MIN_WORK, Beside, halves, side_by_side, threads_allowed, threads_pay_off
+from .._namespace import lazy_namespace as _lazy_namespace
 
-__all__ = ["THREAD_MIN_WORK", "threads_pay_off", "threads_allowed", "halves", "Beside", "side_by_side",
-           "aligned_empty", "aligned_copy", "padded", "BLOCK", "blocks", "huge_pages", "HUGE_PAGES_MIN_POINTS",
-           "MALLOC_HUGE_PAGES", "restart_with_malloc_huge_pages",
-           "slab_order", "SLAB_ORDER_MIN_POINTS", "jit", "executable_cache"]
+# The names of `__init__.pyi`, each imported from its module when first used: importing one module of
+# this package imports none of the others (lepp._namespace).
+__getattr__, __dir__, __all__ = _lazy_namespace(__name__, __file__)

@@ -1,5 +1,28 @@
 """The `lepp` command: one module per subcommand (`lepp mesh`, `quality`, `plot`, `stats`)."""
 
-from ._main import main
+import sys
 
 __all__ = ["main"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run `lepp` with `argv` (`lepp.cli._main.main`); returns the exit status.
+
+    Without `argv` (the program itself) a forked child may first start
+    reading a large Triangle input, before the meshing code and JAX are
+    imported (`lepp.cli._background_read.start_early`).
+    """
+    if argv is None:
+        from ._background_read import start_early
+
+        early = start_early(sys.argv[1:])
+        try:
+            from ._main import main as run  # imports JAX
+        except BaseException:  # (interrupted) do not leave the child behind
+            if early is not None:
+                early.close()
+            raise
+        return run(argv, early=early)
+    from ._main import main as run
+
+    return run(argv)

@@ -34,9 +34,10 @@ from typing import Callable
 
 import numpy as np
 
-from ..triangulation import COMMENT, NodeIds, Triangulation, ele_indices, ele_table, neighbors_by_sorting, read_node
+from .._accel import HUGE_PAGES_MIN_POINTS
+from ..triangulation import COMMENT, NodeIds, ele_indices, ele_table, read_node  # (no JAX: `start_early`)
 
-__all__ = ["read_triangle_files", "vertex_text_beside", "VertexText"]
+__all__ = ["read_triangle_files", "start_early", "EarlyReader", "vertex_text_beside", "VertexText"]
 
 _DEFAULT_MIN_TRIANGLES = 100_000
 
@@ -186,8 +187,64 @@ def _given_back(shared: mmap.mmap, n: int):
 _LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n"
 
 
+class EarlyReader:
+    """A child forked by `start_early` before this process imported JAX: it parses the `.ele` file (the
+    parent needs it first, for the neighbours), then the `.node` file, then formats the OFF vertex lines.
+    `read_triangle_files` takes it over when it read the input the command line turned out to name;
+    `close()` stops it otherwise. Host only."""
+
+    def __init__(self, node: str, ele: str, V: int, T: int, cols: int, child: "_Child", shared: mmap.mmap,
+                 table: mmap.mmap, text: mmap.mmap):
+        self.node, self.ele, self.V, self.T, self.cols = node, ele, V, T, cols
+        self.child, self.shared, self.table, self.text = child, shared, table, text
+
+    def reads(self, node: str, ele: str) -> bool:
+        """Whether it reads these files."""
+        return self.child is not None and (os.path.realpath(node), os.path.realpath(ele)) == (
+            os.path.realpath(self.node), os.path.realpath(self.ele))
+
+    def close(self) -> None:
+        if self.child is not None:
+            self.child.close()
+            self.child = None
+
+
+def start_early(argv: list[str]) -> EarlyReader | None:
+    """Fork the reader of `lepp mesh`'s Triangle files at once, before this process imports JAX (the `lepp`
+    program's first step: importing the meshing code takes longer than anything but the parse).
+
+    `argv` is the command line (`sys.argv[1:]`); it is not parsed here, only
+    looked at: a `mesh` command with one argument ending in `.node` (any
+    case), with its `.ele` beside it and headers announcing at least
+    `min_triangles` triangles and fewer than `HUGE_PAGES_MIN_POINTS` points
+    (larger inputs start the program again first: `lepp._accel`). A guess
+    that the parsed command line does not confirm costs only the child's
+    work (`read_triangle_files` stops it). None where no child is started.
+    """
+    if not argv or argv[0] != "mesh" or not _can_fork(True):
+        return None
+    nodes = [a for a in argv[1:] if a.lower().endswith(".node")]
+    if len(nodes) != 1:
+        return None
+    node = nodes[0]
+    ele = node[: -len(".node")] + ".ele"
+    hn, he = _header(node, 4), _header(ele, 3)
+    if hn is None or he is None or he[1] not in (3, 6) or he[2] < 0 or not 0 < hn[0] < HUGE_PAGES_MIN_POINTS \
+            or not _child_pays_off(he[0], True):
+        return None
+    V, T, cols = hn[0], he[0], 1 + he[1] + he[2]
+    try:
+        shared = mmap.mmap(-1, 24 * V)  # anonymous, shared with the child (`read_triangle_files`)
+        table = mmap.mmap(-1, 8 * T * cols)  # the .ele table, int64 or float64
+        text = mmap.mmap(-1, _LINE_BYTES * V)
+    except (OSError, OverflowError, ValueError):
+        return None
+    child = _fork(lambda w: _child_main(w, node, shared, V, text, ele=(ele, table, T, cols)))
+    return EarlyReader(node, ele, V, T, cols, child, shared, table, text)
+
+
 def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None,
-                        vertex_text: bool = False, *, fork: bool = False):
+                        vertex_text: bool = False, *, fork: bool = False, early: EarlyReader | None = None):
     """`Triangulation.from_triangle_files(node, ele=ele)`, its `.node` parsed by a child beside `work(T, V)`.
 
     **Arguments:** paths of the `.node` and `.ele` files; `work`: optional
@@ -199,7 +256,9 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     also formats the OFF vertex lines of the points
     (`lepp.io._text.off_vertex_chunks`) while this process goes on; `fork`:
     whether this process may fork at all (only the `lepp` program itself,
-    which has started no JAX backend before it reads its input). The child is
+    which has started no JAX backend before it reads its input). `early`:
+    the `EarlyReader` of `start_early`, if any: used (the `.ele` file is then
+    parsed by it too) when it reads these files, else stopped. The child is
     not used, and the files are read here, when it cannot be (module docs).
 
     **Returns:** `(triangulation, text)`: the validated `Triangulation`
@@ -207,28 +266,35 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     when no child formatted the text). Errors are those of
     `from_triangle_files`, the `.node` file's first.
     """
-    hn, he = _header(node, 4), _header(ele, 3)
-    if work is None or hn is None or he is None or not _child_pays_off(he[0], fork):
-        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
-    V, T = hn[0], he[0]
-    try:
-        shared = mmap.mmap(-1, 24 * V)  # anonymous, shared with the child: points (V, 2) float64, ids (V,) int64
-        text = mmap.mmap(-1, max(_LINE_BYTES * V, 1)) if vertex_text else None
-    except (OSError, OverflowError, ValueError):  # absurd header: let the plain reader explain
-        return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
-    child = _fork(lambda w: _child_main(w, node, shared, V, text))  # parse the .node, hand the points over
-    try:
+    from ..triangulation import Triangulation, neighbors_by_sorting
+
+    if early is not None and not early.reads(node, ele):
+        early.close()
+        early = None
+    if early is not None:
+        V, T, child, shared, text = early.V, early.T, early.child, early.shared, early.text
+        early.child = None  # ours now
+    else:
+        hn, he = _header(node, 4), _header(ele, 3)
+        if work is None or hn is None or he is None or not _child_pays_off(he[0], fork):
+            return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
+        V, T = hn[0], he[0]
         try:
-            work(T, V)
-        except Exception:
-            pass
-        try:
-            table, ele_error = ele_table(ele), None  # meanwhile, here
-        except ValueError as e:
-            table, ele_error = None, e
+            shared = mmap.mmap(-1, 24 * V)  # anonymous, shared with the child: points (V, 2) float64, ids (V,) int64
+            text = mmap.mmap(-1, max(_LINE_BYTES * V, 1)) if vertex_text else None
+        except (OSError, OverflowError, ValueError):  # absurd header: let the plain reader explain
+            return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
+        child = _fork(lambda w: _child_main(w, node, shared, V, text))  # parse the .node, hand the points over
+    try:
+        if work is not None:
+            try:
+                work(T, V)
+            except Exception:
+                pass
+        table, ele_error = _ele_of(child, early, ele)
         # and the neighbours, which need no coordinates: `from_arrays` then checks them beside its corner scan
         neighbors = None if table is None else neighbors_by_sorting(table[0][:, 1:4])
-        status = child.message()
+        status = child.message() if table is not None or ele_error is not None else None
     except BaseException:  # interrupted: do not leave the child behind
         child.close()
         raise
@@ -248,14 +314,51 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     except BaseException:
         child.close()
         raise
-    if text is None:
-        child.close(kill=False)
+    if text is None or not vertex_text:
+        child.close(kill=early is not None)  # an early child formats the text next: not wanted
         return tri, VertexText(None, None)
     return tri, VertexText(child, text)
 
 
-def _child_main(w: int, node: str, shared: mmap.mmap, V: int, text: mmap.mmap | None) -> None:
-    """What the forked child does: parse the `.node` file; every outcome is one message (or two with the text)."""
+def _ele_of(child: "_Child", early: EarlyReader | None, ele: str):
+    """`(table, error)`: the `.ele` file's `ele_table` (or the `ValueError` it raised), parsed here, or by the
+    early child (its first message); `(None, None)` if that child failed otherwise (then read it all here)."""
+    if early is None:
+        try:
+            return ele_table(ele), None
+        except ValueError as e:
+            return None, e
+    msg = child.message()
+    if msg is not None and msg.startswith(b"ele "):
+        dtype = np.dtype(msg[len(b"ele ") :].decode())
+        return (np.frombuffer(early.table, dtype, early.T * early.cols).reshape(early.T, early.cols), early.cols), None
+    if msg is not None and msg.startswith(b"ele-error:"):
+        return None, ValueError(msg[len(b"ele-error:") :].decode("utf-8", "replace"))
+    return None, None
+
+
+def _child_main(w: int, node: str, shared: mmap.mmap, V: int, text: mmap.mmap | None, ele=None) -> None:
+    """What the forked child does: parse the `.node` file; every outcome is one message (or two with the text).
+
+    With `ele` `(path, buffer, T, cols)` (`start_early`) it parses that `.ele` file first, into the buffer:
+    one message more before, `ele DTYPE` or `ele-error:MESSAGE` (or `fallback`, and nothing after).
+    """
+    if ele is not None:
+        path, buffer, T, cols = ele
+        try:
+            table = ele_table(path)[0]
+        except ValueError as e:
+            table = None
+            _send(w, b"ele-error:" + str(e).encode("utf-8", "replace"))
+        except BaseException:
+            _send(w, b"fallback")
+            return
+        if table is not None:
+            if table.shape != (T, cols) or table.dtype.itemsize != 8:  # (not what the headers announced)
+                _send(w, b"fallback")
+                return
+            np.frombuffer(buffer, table.dtype, T * cols).reshape(T, cols)[...] = table
+            _send(w, b"ele " + table.dtype.str.encode())
     try:
         points, ids = read_node(node)
         if points.shape != (V, 2) or points.dtype != np.float64:

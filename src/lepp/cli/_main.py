@@ -261,7 +261,8 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
             # edge keys gives the same arrays and is faster than parsing it.
             try:
                 tri, args.vertex_text = read_triangle_files(path, ele, warm_up, vertex_text,
-                                                            fork=getattr(args, "own_process", False))
+                                                            fork=getattr(args, "own_process", False),
+                                                            early=getattr(args, "early_reader", None))
             except ValueError as e:  # Triangulation's checks do not name the files
                 if path[: -len(".node")] in str(e):
                     raise
@@ -495,16 +496,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, *, early=None) -> int:
     """Run `lepp` with `argv`; returns the exit status.
 
     Without `argv` (the program itself: the `lepp` script, `python -m lepp`)
     it reads `sys.argv[1:]` and, once done, ends the process with `os._exit`
     after flushing stdout and stderr: interpreter teardown (freeing the
     arrays, JAX's backend, modules) takes 0.3-0.6 s after a 1e6-point mesh and
-    does nothing useful (outputs are closed and renamed by then).
+    does nothing useful (outputs are closed and renamed by then). `early`:
+    the reader `lepp.cli.main` started before importing this module
+    (`lepp.cli._background_read.start_early`); stopped here unless the
+    command reads its files.
     """
-    rc = _run(argv)
+    try:
+        rc = _run(argv, early)
+    finally:
+        if early is not None:
+            early.close()
     if argv is None:
         try:
             sys.stdout.flush()
@@ -515,14 +523,17 @@ def main(argv: list[str] | None = None) -> int:
     return rc
 
 
-def _run(argv: list[str] | None) -> int:
+def _run(argv: list[str] | None, early=None) -> int:
     startup = _seconds_since_process_start()
     t_start = time.perf_counter()
     parser = build_parser()
     args = parser.parse_args(argv)
     args.own_process = argv is None  # the program itself: it may fork a reader (lepp.cli._background_read)
+    args.early_reader = early
     if args.own_process:  # process-wide settings: only in lepp's own process (lepp._accel)
         if _started_as_lepp() and _announced_points(args) >= HUGE_PAGES_MIN_POINTS:
+            if early is not None:  # (it is not started for such inputs) a new start must not leave it behind
+                early.close()
             restart_with_malloc_huge_pages()  # returns where it is set already or cannot be
         huge_pages(getattr(args, "random", None) is not None and args.random >= HUGE_PAGES_MIN_POINTS)
     if args.command is None:
