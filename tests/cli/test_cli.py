@@ -424,7 +424,7 @@ def same(tri, base):
 
 tri, text = br.read_triangle_files(a + ".node", a + ".ele", vertex_text=True, fork=True, early=early)
 lines = b"".join(bytes(p) for p in text.result())  # each piece is freed once the next is taken
-assert same(tri, a) and early.child is None  # taken over
+assert same(tri, a) and early.child is None and early.table is None  # taken over, its buffers let go
 assert lines == b"".join(bytes(c) for c in lepp.io.off_vertex_chunks(tri.points))
 early = br.start_early(["mesh", a + ".node"])
 pid = early.child.pid

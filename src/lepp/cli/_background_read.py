@@ -204,9 +204,10 @@ class EarlyReader:
             os.path.realpath(self.node), os.path.realpath(self.ele))
 
     def close(self) -> None:
+        """Stop and reap the child, and let its buffers go."""
         if self.child is not None:
             self.child.close()
-            self.child = None
+        self.child = self.shared = self.table = self.text = None
 
 
 def start_early(argv: list[str]) -> EarlyReader | None:
@@ -271,10 +272,12 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     if early is not None and not early.reads(node, ele):
         early.close()
         early = None
-    if early is not None:
+    if early is not None:  # ours now: its buffers go when this is done with them
         V, T, child, shared, text = early.V, early.T, early.child, early.shared, early.text
-        early.child = None  # ours now
+        ele_buffer = (early.table, T, early.cols)
+        early.child = early.shared = early.text = early.table = None
     else:
+        ele_buffer = None
         hn, he = _header(node, 4), _header(ele, 3)
         if work is None or hn is None or he is None or not _child_pays_off(he[0], fork):
             return Triangulation.from_triangle_files(node, ele=ele), VertexText(None, None)
@@ -291,7 +294,7 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
                 work(T, V)
             except Exception:
                 pass
-        table, ele_error = _ele_of(child, early, ele)
+        table, ele_error = _ele_of(child, ele_buffer, ele)
         # and the neighbours, which need no coordinates: `from_arrays` then checks them beside its corner scan
         neighbors = None if table is None else neighbors_by_sorting(table[0][:, 1:4])
         status = child.message() if table is not None or ele_error is not None else None
@@ -320,9 +323,10 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
     return tri, VertexText(child, text)
 
 
-def _ele_of(child: "_Child", early: EarlyReader | None, ele: str):
+def _ele_of(child: "_Child", early: tuple[mmap.mmap, int, int] | None, ele: str):
     """`(table, error)`: the `.ele` file's `ele_table` (or the `ValueError` it raised), parsed here, or by the
-    early child (its first message); `(None, None)` if that child failed otherwise (then read it all here)."""
+    early child (its first message) into `early` `(buffer, T, cols)`; `(None, None)` if that child failed
+    otherwise (then read it all here)."""
     if early is None:
         try:
             return ele_table(ele), None
@@ -331,7 +335,8 @@ def _ele_of(child: "_Child", early: EarlyReader | None, ele: str):
     msg = child.message()
     if msg is not None and msg.startswith(b"ele "):
         dtype = np.dtype(msg[len(b"ele ") :].decode())
-        return (np.frombuffer(early.table, dtype, early.T * early.cols).reshape(early.T, early.cols), early.cols), None
+        buffer, T, cols = early
+        return (np.frombuffer(buffer, dtype, T * cols).reshape(T, cols), cols), None
     if msg is not None and msg.startswith(b"ele-error:"):
         return None, ValueError(msg[len(b"ele-error:") :].decode("utf-8", "replace"))
     return None, None
