@@ -12,17 +12,15 @@ def main(argv: list[str] | None = None) -> int:
     reading a large Triangle input, before the meshing code and JAX are
     imported (`lepp.cli._background_read.start_early`).
     """
+    early = None
     if argv is None:
         from ._background_read import start_early
 
         early = start_early(sys.argv[1:])
-        try:
-            from ._main import main as run  # imports JAX
-        except BaseException:  # (interrupted) do not leave the child behind
-            if early is not None:
-                early.close()
-            raise
-        return run(argv, early=early)
-    from ._main import main as run
-
-    return run(argv)
+    try:
+        from ._main import main as run  # imports JAX
+    except BaseException:  # (interrupted) do not leave the child behind
+        if early is not None:
+            early.close()
+        raise
+    return run(argv, early=early)
