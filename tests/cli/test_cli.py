@@ -372,7 +372,8 @@ def test_subprocess_background_read_neighbours_from_the_ele(tmp_path, points):
 
 
 def test_subprocess_random_vertex_text_beside(tmp_path):
-    """`--random`: the vertex lines formatted by a forked child (threshold 0) or here give the same file."""
+    """`--random` and a file of points: the vertex lines formatted by a forked child (threshold 0) or here give
+    the same file."""
     cmd = _lepp_command() + ["mesh", "-q", "--random", "700", "--seed", "3"]
     for name, threshold in (("child.off", "0"), ("here.off", "1e12")):
         r = subprocess.run(cmd + ["-o", str(tmp_path / name)], env={**os.environ, "LEPP_BACKGROUND_READ_MIN": threshold},
@@ -381,6 +382,19 @@ def test_subprocess_random_vertex_text_beside(tmp_path):
     lepp.write_off(tmp_path / "api.off", lepp.mesh(np.random.default_rng(3).random((700, 2))))
     assert (tmp_path / "child.off").read_bytes() == (tmp_path / "here.off").read_bytes() \
         == (tmp_path / "api.off").read_bytes()
+    # float64 points from a file: the same child; float32 ones are formatted here (as float32)
+    pts = np.random.default_rng(4).random((700, 2))
+    np.save(tmp_path / "p64.npy", pts)
+    np.save(tmp_path / "p32.npy", pts.astype(np.float32))
+    for name in ("p64", "p32"):
+        for out, threshold in (("child", "0"), ("here", "1e12")):
+            r = subprocess.run(_lepp_command() + ["mesh", "-q", str(tmp_path / f"{name}.npy"), "-o",
+                                                  str(tmp_path / f"{name}-{out}.off")],
+                               env={**os.environ, "LEPP_BACKGROUND_READ_MIN": threshold}, capture_output=True, text=True)
+            assert r.returncode == 0, r.stderr
+        lepp.write_off(tmp_path / f"{name}-api.off", lepp.mesh(np.load(tmp_path / f"{name}.npy")))
+        assert (tmp_path / f"{name}-child.off").read_bytes() == (tmp_path / f"{name}-here.off").read_bytes() \
+            == (tmp_path / f"{name}-api.off").read_bytes()
 
 
 
@@ -508,16 +522,25 @@ def test_importing_lepp_starts_no_jax_backend():
 
 
 def test_announced_points_decide_the_restart(tmp_path):
-    """`--random N` and a `.node` header announce their points before reading (the restart with malloc's
-    huge pages is for large ones); other inputs announce none."""
+    """`--random N`, a `.node` header and a `.npy` header announce their points before reading (the restart with
+    malloc's huge pages is for large ones); other inputs announce none."""
     write_node(tmp_path / "t.node", np.random.default_rng(0).random((5, 2)))
     (tmp_path / "big.node").write_text("# a comment\n6000000 2 0 0\n")
     (tmp_path / "BIG.NODE").write_text("7000000 2 0 0\n")  # the suffix in any case, as the reader takes it
     np.save(tmp_path / "p.npy", np.zeros((10, 2)))
+    np.save(tmp_path / "flat.npy", np.zeros(10))
+    (tmp_path / "bad.npy").write_bytes(b"not an array")
+    for version, name in (((1, 0), "big.npy"), ((2, 0), "big2.npy")):  # headers alone: what is read first
+        with open(tmp_path / name, "wb") as f:  # (the writers put the magic string first)
+            header = {"descr": "<f8", "fortran_order": False, "shape": (6000000, 2)}
+            (np.lib.format.write_array_header_1_0 if version == (1, 0) else np.lib.format.write_array_header_2_0)(f, header)
+    np.savetxt(tmp_path / "p.txt", np.zeros((10, 2)))
     parser = _cli.build_parser()
     for argv, expected in ((["mesh", "--random", "1e7", "-o", "x.off"], 10**7), ([str(tmp_path / "t.node")], 5),
                            ([str(tmp_path / "big.node")], 6000000), ([str(tmp_path / "BIG.NODE")], 7000000),
-                           ([str(tmp_path / "p.npy")], 0),
+                           ([str(tmp_path / "p.npy")], 10), ([str(tmp_path / "big.npy")], 6000000),
+                           ([str(tmp_path / "big2.npy")], 6000000), ([str(tmp_path / "flat.npy")], 0),
+                           ([str(tmp_path / "bad.npy")], 0), ([str(tmp_path / "p.txt")], 0),
                            ([str(tmp_path / "missing.node")], 0)):
         argv = argv if argv[0] == "mesh" else ["mesh", *argv, "-o", "x.off"]
         assert _cli._announced_points(parser.parse_args(argv)) == expected

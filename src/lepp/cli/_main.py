@@ -231,8 +231,9 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
     `warm_up(T, V)`, if given, runs while large Triangle `.node`/`.ele` files
     are read by a child process (`lepp.cli._background_read`); it may not run.
     With `vertex_text` that child then formats the OFF vertex lines (for
-    `--random`, a child formats them while this process meshes), and
-    `args.vertex_text` holds its `VertexText` (None for other inputs).
+    `--random` and float64 points read from a file, a child formats them
+    while this process meshes), and `args.vertex_text` holds its
+    `VertexText` (None for other inputs).
     """
     import numpy as np
 
@@ -275,6 +276,10 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
         return data.triangulation, {"input": path, "triangulation": made}
     if kind == "triangulation":
         return data, {"input": path, "triangulation": os.path.basename(path)}
+    if vertex_text and data.dtype == np.float64:  # `mesh` keeps the points as they are: the OFF's vertices
+        from ._background_read import vertex_text_beside
+
+        args.vertex_text = vertex_text_beside(data, fork=getattr(args, "own_process", False))
     return data, {"input": path, "triangulation": args.triangulator}
 
 
@@ -384,16 +389,29 @@ def _started_as_lepp() -> bool:
 
 
 def _announced_points(args: argparse.Namespace) -> int:
-    """The number of points the input announces before it is read: `--random N`, or the header of a
-    `.node` file (0 where unknown)."""
+    """The number of points the input announces before it is read: `--random N`, the header of a `.node`
+    file, or the shape in a `.npy` file's header (0 where unknown)."""
     if getattr(args, "random", None) is not None:
         return args.random
     path = getattr(args, "input", None)
-    if isinstance(path, str) and path.lower().endswith(".node"):  # as `load_input` tells a `.node` file
+    if not isinstance(path, str):
+        return 0
+    if path.lower().endswith(".node"):  # as `load_input` tells a `.node` file
         from ._background_read import _header
 
         head = _header(path, 1)
         return head[0] if head else 0
+    if path.lower().endswith(".npy"):
+        import numpy as np
+
+        try:
+            with open(path, "rb") as f:
+                version = np.lib.format.read_magic(f)
+                read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+                shape = read(f)[0]
+        except (OSError, ValueError):  # (the reader explains, later)
+            return 0
+        return int(shape[0]) if len(shape) == 2 else 0
     return 0
 
 
