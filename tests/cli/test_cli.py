@@ -382,6 +382,19 @@ def test_subprocess_random_vertex_text_beside(tmp_path):
     lepp.write_off(tmp_path / "api.off", lepp.mesh(np.random.default_rng(3).random((700, 2))))
     assert (tmp_path / "child.off").read_bytes() == (tmp_path / "here.off").read_bytes() \
         == (tmp_path / "api.off").read_bytes()
+    # text points parsed by the early child, or here: the same file, the same error
+    np.savetxt(tmp_path / "t.csv", np.random.default_rng(5).random((700, 2)), fmt="%.17g", delimiter=",",
+               header="x,y", comments="")
+    (tmp_path / "bad.txt").write_text("0 0\n1 1 1\n")
+    for name in ("t.csv", "bad.txt"):
+        runs = [subprocess.run(_lepp_command() + ["mesh", "-q", str(tmp_path / name), "-o", str(tmp_path / f"{t}.off")],
+                               env={**os.environ, "LEPP_BACKGROUND_READ_MIN": t}, capture_output=True, text=True)
+                for t in ("0", "1e12")]
+        assert [r.returncode for r in runs] == ([0, 0] if name == "t.csv" else [2, 2])
+        assert runs[0].stderr == runs[1].stderr and (tmp_path / "0.off").exists() == (name == "t.csv")
+        if name == "t.csv":
+            assert (tmp_path / "0.off").read_bytes() == (tmp_path / "1e12.off").read_bytes()
+            (tmp_path / "0.off").unlink()
     # float64 points from a file: the same child; float32 ones are formatted here (as float32)
     pts = np.random.default_rng(4).random((700, 2))
     np.save(tmp_path / "p64.npy", pts)
@@ -455,19 +468,33 @@ br.ele_table = broken  # the child fails otherwise than on the input: all read h
 early = br.start_early(["mesh", a + ".node"])
 tri, text = br.read_triangle_files(a + ".node", a + ".ele", vertex_text=True, fork=True, early=early)
 assert same(tri, a) and text.result() is None
+# a text file of points: parsed by the child as read_points parses it
+for name in ("p.txt", "p.csv"):
+    early = br.start_early(["mesh", "-o", "x.off", os.path.join(os.path.dirname(a), name)])
+    assert isinstance(early, br.EarlyPoints)
+    pts = br.early_points(early, os.path.join(os.path.dirname(a), name))
+    assert np.array_equal(pts, lepp.read_points(os.path.join(os.path.dirname(a), name))) and early.child is None
+early = br.start_early(["mesh", os.path.join(os.path.dirname(a), "p.txt")])
+assert br.early_points(early, os.path.join(os.path.dirname(a), "p.csv")) is None and early.child is None  # another file
+early = br.start_early(["mesh", os.path.join(os.path.dirname(a), "bad.txt")])
+assert br.early_points(early, os.path.join(os.path.dirname(a), "bad.txt")) is None  # its error: read here
 print("ok")
 """
 
 
 def test_early_reader(tmp_path, points):
     """`lepp.cli.main()` forks its reader before JAX is imported (`start_early`): taken over when the command
-    reads those files (the same triangulation and vertex lines), stopped and reaped when it does not, and the
-    files read here when the child fails. In a fresh interpreter, as the program runs it."""
+    reads those files (the same triangulation and vertex lines, or the same points from a text file), stopped
+    and reaped when it does not, and the files read here when the child fails. In a fresh interpreter, as the
+    program runs it."""
     pts, tris = delaunay(points)
     write_node(tmp_path / "a.node", pts)
     write_ele(tmp_path / "a.ele", tris)
     write_node(tmp_path / "b.node", pts[::-1])
     write_ele(tmp_path / "b.ele", len(pts) - 1 - tris)
+    np.savetxt(tmp_path / "p.txt", pts, fmt="%.17g")
+    np.savetxt(tmp_path / "p.csv", pts, fmt="%.17g", delimiter=",", header="x,y", comments="")
+    (tmp_path / "bad.txt").write_text("0 0\n1 1 1\n")
     r = subprocess.run([sys.executable, "-c", _EARLY_SCRIPT, str(tmp_path / "a"), str(tmp_path / "b")],
                        env={**os.environ, "LEPP_BACKGROUND_READ_MIN": "0"}, capture_output=True, text=True)
     assert r.returncode == 0 and r.stdout == "ok\n", r.stderr

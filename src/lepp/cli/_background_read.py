@@ -37,7 +37,8 @@ import numpy as np
 from .._accel import HUGE_PAGES_MIN_POINTS
 from ..triangulation import COMMENT, NodeIds, ele_indices, ele_table, read_node  # (no JAX: `start_early`)
 
-__all__ = ["read_triangle_files", "start_early", "EarlyReader", "vertex_text_beside", "VertexText"]
+__all__ = ["read_triangle_files", "start_early", "EarlyReader", "EarlyPoints", "early_points", "vertex_text_beside",
+           "VertexText"]
 
 _DEFAULT_MIN_TRIANGLES = 100_000
 
@@ -187,47 +188,101 @@ def _given_back(shared: mmap.mmap, n: int):
 _LINE_BYTES = 52  # longest OFF vertex line: two 24-character floats, " ", " 0\n"
 
 
-class EarlyReader:
-    """A child forked by `start_early` before this process imported JAX: it parses the `.ele` file (the
-    parent needs it first, for the neighbours), then the `.node` file, then formats the OFF vertex lines.
-    `read_triangle_files` takes it over when it read the input the command line turned out to name;
-    `close()` stops it otherwise. Host only."""
+class _Early:
+    """A child forked by `start_early` before this process imported JAX, reading the files `paths`."""
 
-    def __init__(self, node: str, ele: str, V: int, T: int, cols: int, child: "_Child", shared: mmap.mmap,
-                 table: mmap.mmap, text: mmap.mmap):
-        self.node, self.ele, self.V, self.T, self.cols = node, ele, V, T, cols
-        self.child, self.shared, self.table, self.text = child, shared, table, text
+    def __init__(self, paths: tuple[str, ...], child: "_Child"):
+        self.paths, self.child = paths, child
 
-    def reads(self, node: str, ele: str) -> bool:
+    def reads(self, *paths: str) -> bool:
         """Whether it reads these files."""
-        return self.child is not None and (os.path.realpath(node), os.path.realpath(ele)) == (
-            os.path.realpath(self.node), os.path.realpath(self.ele))
+        return self.child is not None and tuple(map(os.path.realpath, paths)) == tuple(map(os.path.realpath, self.paths))
 
     def close(self) -> None:
         """Stop and reap the child, and let its buffers go."""
         if self.child is not None:
             self.child.close()
-        self.child = self.shared = self.table = self.text = None
+        self.child = None
+        self._let_go()
+
+    def _let_go(self) -> None:
+        pass
 
 
-def start_early(argv: list[str]) -> EarlyReader | None:
-    """Fork the reader of `lepp mesh`'s Triangle files at once, before this process imports JAX (the `lepp`
+class EarlyReader(_Early):
+    """The early child of Triangle files: it parses the `.ele` file (the parent needs it first, for the
+    neighbours), then the `.node` file, then formats the OFF vertex lines. `read_triangle_files` takes it
+    over when it reads the input the command line turned out to name; `close()` stops it otherwise. Host only."""
+
+    def __init__(self, node: str, ele: str, V: int, T: int, cols: int, child: "_Child", shared: mmap.mmap,
+                 table: mmap.mmap, text: mmap.mmap):
+        super().__init__((node, ele), child)
+        self.V, self.T, self.cols = V, T, cols
+        self.shared, self.table, self.text = shared, table, text
+
+    def _let_go(self) -> None:
+        self.shared = self.table = self.text = None
+
+
+class EarlyPoints(_Early):
+    """The early child of a text file of points (`lepp.io.read_text_points`): it parses it into shared
+    memory (`early_points` takes the points). Host only."""
+
+    def __init__(self, path: str, child: "_Child", shared: mmap.mmap):
+        super().__init__((path,), child)
+        self.shared = shared
+
+    def _let_go(self) -> None:
+        self.shared = None
+
+
+def early_points(early: _Early | None, path: str) -> np.ndarray | None:
+    """The `(V, 2)` float64 points that the early reader `early` parsed from `path`, or None: no such reader,
+    it reads another file, or it failed for any reason (then read the file here: its errors are this
+    process's own). Stops the child either way."""
+    if not isinstance(early, EarlyPoints):
+        return None
+    if not early.reads(path):
+        early.close()
+        return None
+    msg = early.child.message()
+    shared = early.shared
+    early.close()
+    if msg is None or not msg.startswith(b"points "):
+        return None
+    V = int(msg[len(b"points ") :])
+    return np.frombuffer(shared, np.float64, 2 * V).reshape(V, 2)
+
+
+def start_early(argv: list[str]) -> _Early | None:
+    """Fork the reader of `lepp mesh`'s input at once, before this process imports JAX (the `lepp`
     program's first step: importing the meshing code takes longer than anything but the parse).
 
     `argv` is the command line (`sys.argv[1:]`); it is not parsed here, only
     looked at: a `mesh` command with one argument ending in `.node` (any
     case), with its `.ele` beside it and headers announcing at least
     `min_triangles` triangles and fewer than `HUGE_PAGES_MIN_POINTS` points
-    (larger inputs start the program again first: `lepp._accel`). A guess
-    that the parsed command line does not confirm costs only the child's
-    work (`read_triangle_files` stops it). None where no child is started.
+    (larger inputs start the program again first: `lepp._accel`), gives an
+    `EarlyReader`; else one argument that names a text file of points
+    (`lepp.io.TEXT_POINT_FORMATS`) of at least `10 min_triangles` bytes
+    (about 20 bytes a point, two triangles a point) gives an `EarlyPoints`.
+    A guess that the parsed command line does not confirm costs only the
+    child's work (the reader of the input stops it). None where no child is
+    started.
     """
     if not argv or argv[0] != "mesh" or not _can_fork(True):
         return None
     nodes = [a for a in argv[1:] if a.lower().endswith(".node")]
-    if len(nodes) != 1:
-        return None
-    node = nodes[0]
+    if len(nodes) == 1:
+        return _early_triangle_files(nodes[0])
+    from ..io import TEXT_POINT_FORMATS
+
+    texts = [a for a in argv[1:] if os.path.splitext(a.lower())[1] in TEXT_POINT_FORMATS]
+    return _early_text_points(texts[0], TEXT_POINT_FORMATS[os.path.splitext(texts[0].lower())[1]]) \
+        if len(texts) == 1 and not nodes else None
+
+
+def _early_triangle_files(node: str) -> EarlyReader | None:
     ele = node[: -len(".node")] + ".ele"
     hn, he = _header(node, 4), _header(ele, 3)
     if hn is None or he is None or he[1] not in (3, 6) or he[2] < 0 or not 0 < hn[0] < HUGE_PAGES_MIN_POINTS \
@@ -244,8 +299,39 @@ def start_early(argv: list[str]) -> EarlyReader | None:
     return EarlyReader(node, ele, V, T, cols, child, shared, table, text)
 
 
+def _early_text_points(path: str, options: dict) -> EarlyPoints | None:
+    try:
+        size = os.path.getsize(path)
+    except OSError:
+        return None
+    if not _child_pays_off(size // 10, True):
+        return None
+    capacity = size // 3 + 1  # a point's line has at least 3 bytes ("0 0")
+    try:
+        shared = mmap.mmap(-1, 16 * capacity)  # anonymous, shared with the child; only the points' pages are used
+    except (OSError, OverflowError, ValueError):
+        return None
+    return EarlyPoints(path, _fork(lambda w: _points_child(w, path, options, shared, capacity)), shared)
+
+
+def _points_child(w: int, path: str, options: dict, shared: mmap.mmap, capacity: int) -> None:
+    """What the early child of a points file does: one message, `points V` (the points in `shared`) or
+    `fallback` (any error: the parent reads the file itself and reports it)."""
+    from ..io import read_text_points
+
+    try:
+        points = read_text_points(path, **options)
+        if points.dtype != np.float64 or points.shape[0] > capacity:
+            raise ValueError
+        np.frombuffer(shared, np.float64, points.size)[...] = points.reshape(-1)
+    except BaseException:
+        _send(w, b"fallback")
+        return
+    _send(w, b"points %d" % points.shape[0])
+
+
 def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | None = None,
-                        vertex_text: bool = False, *, fork: bool = False, early: EarlyReader | None = None):
+                        vertex_text: bool = False, *, fork: bool = False, early: _Early | None = None):
     """`Triangulation.from_triangle_files(node, ele=ele)`, its `.node` parsed by a child beside `work(T, V)`.
 
     **Arguments:** paths of the `.node` and `.ele` files; `work`: optional

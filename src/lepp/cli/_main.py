@@ -269,7 +269,12 @@ def load_input(args: argparse.Namespace, warm_up: Callable[[int, int], None] | N
                     raise
                 raise CLIError(f"{path}: {e}") from None
             return tri, {"input": path, "triangulation": os.path.basename(ele)}
-    data, kind = read_input(path, ("points", "triangulation", "domain"), **options)
+    from ._background_read import early_points
+
+    data = early_points(getattr(args, "early_reader", None), path)  # a text file parsed by the early child
+    kind = "points"
+    if data is None:
+        data, kind = read_input(path, ("points", "triangulation", "domain"), **options)
     if kind == "domain":
         args.domain = data
         made = f"Triangle -{data.switches}" if data.switches else os.path.basename(path)

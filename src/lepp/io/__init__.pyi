@@ -17,12 +17,14 @@ from ._readers import (
     supported_inputs,
 )
 from ._text import (
+    TEXT_POINT_FORMATS,
     mesh_stats,
     off_bytes,
     off_chunks,
     off_file_chunks,
     off_vertex_chunks,
     read_off,
+    read_text_points,
     stats_json,
     write_off,
     write_stats_json,
@@ -37,6 +39,8 @@ __all__ = [
     "read_points",
     "read_triangulation",
     "read_polygons",
+    "read_text_points",
+    "TEXT_POINT_FORMATS",
     "Polygons",
     "load_mesh",
     "read_off",

@@ -46,7 +46,7 @@ import numpy as np
 from ..triangulation import Triangulation, read_node
 from ._formats import Polygons, _meshio
 from ._pslg import PSLG, Domain, _attribute_interfaces, triangulate_pslg
-from ._text import _parse, _read_bytes, _tokens_per_line, read_off
+from ._text import TEXT_POINT_FORMATS, _finite_points, read_text_points, read_off
 
 __all__ = ["KINDS", "InputFormat", "read_input", "supported_inputs", "describe_inputs", "read_points",
            "read_triangulation", "read_polygons", "load_mesh"]
@@ -102,15 +102,6 @@ def _wrong_kind(path: str, kind: str, want: frozenset, detail: str = "") -> Valu
 def _one_line(text: str, limit: int = 200) -> str:
     text = " ".join(str(text).split())
     return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _finite_points(pts: np.ndarray, path: str, where: Callable[[int], str]) -> np.ndarray:
-    """`pts` unchanged if finite; else `ValueError` naming `path` and `where(first bad row)`."""
-    if pts.dtype.kind == "f" and not np.isfinite(pts).all():
-        bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
-        raise ValueError(f"{path}: {where(int(bad[0]))}: non-finite coordinate (NaN or inf)"
-                         + (f"; {bad.size} such points" if bad.size > 1 else ""))
-    return pts
 
 
 def _array_row(i: int) -> str:
@@ -208,55 +199,9 @@ def _read_npz(path: str, want: frozenset, options: dict):
         raise ValueError(f"{path}: not a NumPy .npz archive ({_one_line(e)})") from None
 
 
-def _drop_header(raw: bytes) -> bytes:
-    """`raw` with its first non-empty line blanked if no token of it is a number (a CSV header)."""
-    m = re.search(rb"[^\s]", raw)
-    if m is None:
-        return raw
-    start = raw.rfind(b"\n", 0, m.start()) + 1
-    end = raw.find(b"\n", m.start())
-    end = len(raw) if end < 0 else end
-    for token in raw[start:end].split():
-        try:
-            float(token)
-            return raw
-        except ValueError:
-            pass
-    return raw[:start] + b" " * (end - start) + raw[end:]
-
-
-def _text_points(path: str, *, commas: bool = False, header: bool = False, z: bool = False) -> np.ndarray:
-    """`x y` lines (or `x y 0` with `z`) of a text file as `(V, 2)` float64; `#` comments, blank lines allowed."""
-    raw = _read_bytes(path)
-    if commas:
-        raw = raw.replace(b",", b" ")  # (same length: line numbers are kept)
-    if header:
-        raw = _drop_header(raw)
-    _, counts = _tokens_per_line(raw)
-    ok = (counts == 0) | (counts == 2) | ((counts == 3) if z else False)
-    if not ok.all():
-        i = int(np.flatnonzero(~ok)[0])
-        want = "2 or 3 numbers 'x y [z]'" if z else "2 numbers 'x y'"
-        raise ValueError(f"{path}: line {i + 1}: expected {want}, got {counts[i]}")
-    lines = np.flatnonzero(counts)
-    cols = set(counts[lines].tolist())
-    if len(cols) > 1:
-        i = int(lines[np.flatnonzero(counts[lines] != counts[lines[0]])[0]])
-        raise ValueError(f"{path}: line {i + 1}: {counts[i]} numbers, but line {lines[0] + 1} has {counts[lines[0]]}")
-    d = cols.pop() if cols else 2
-    pts = _parse(raw, path, int(counts.sum()), False, "points").reshape(-1, d)
-    _finite_points(pts, path, lambda i: f"line {lines[i] + 1}")
-    if d == 3:
-        if (pts[:, 2] != 0).any():
-            i = int(np.flatnonzero(pts[:, 2] != 0)[0])
-            raise ValueError(f"{path}: line {lines[i] + 1}: z = {float(pts[i, 2])!r}; lepp meshes planar point sets only")
-        pts = np.ascontiguousarray(pts[:, :2])
-    return pts
-
-
 def _text_reader(**kw):
     def read(path: str, want: frozenset, options: dict):
-        return _text_points(path, **kw), "points"
+        return read_text_points(path, **kw), "points"
 
     return read
 
@@ -452,9 +397,9 @@ def _read_meshio(path: str, want: frozenset, options: dict):
 _OWN = (
     InputFormat(".npy", ("points",), "a (V, 2) NumPy array (float32 kept, integers become float64)", _read_npy),
     InputFormat(".npz", ("points",), "NumPy archive: its only array, or FILE.npz:NAME", _read_npz),
-    InputFormat(".csv", ("points",), "text 'x,y' lines, an optional header line", _text_reader(commas=True, header=True)),
-    InputFormat(".txt", ("points",), "text 'x y' lines (# comments, blank lines allowed)", _text_reader()),
-    InputFormat(".xyz", ("points",), "text 'x y' or 'x y 0' lines", _text_reader(z=True)),
+    InputFormat(".csv", ("points",), "text 'x,y' lines, an optional header line", _text_reader(**TEXT_POINT_FORMATS[".csv"])),
+    InputFormat(".txt", ("points",), "text 'x y' lines (# comments, blank lines allowed)", _text_reader(**TEXT_POINT_FORMATS[".txt"])),
+    InputFormat(".xyz", ("points",), "text 'x y' or 'x y 0' lines", _text_reader(**TEXT_POINT_FORMATS[".xyz"])),
     InputFormat(".node", ("points", "triangulation"),
                 "Triangle's node file: a triangulation with the .ele beside it, else points", _read_node),
     InputFormat(".ele", ("triangulation",), "Triangle's triangles (the .node beside it)", _read_ele),
@@ -615,7 +560,7 @@ def read_points(path, key: str | None = None) -> np.ndarray:
     path, key = _split_key(os.fspath(path), key)
     if _row(path) is None:
         _check_readable(path)
-        return _text_points(path)
+        return read_text_points(path)
     return read_input(path, "points", key=key)[0]
 
 

@@ -32,6 +32,7 @@ import json
 import os
 import re
 from fractions import Fraction
+from typing import Callable
 
 import numpy as np
 
@@ -39,7 +40,8 @@ from .._accel import halves, side_by_side
 from ..triangulation import COMMENT, first_bad_token, parse_numbers, read_bytes
 from ._atomic import _atomic_write
 
-__all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json"]
+__all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "write_stats_json", "read_text_points",
+           "TEXT_POINT_FORMATS"]
 
 _INTEGER = re.compile(rb"[+-]?[0-9]+")  # what NumPy's int64 text parser reads
 _SPACE = np.zeros(256, bool)
@@ -540,3 +542,72 @@ def write_stats_json(path, mesh, extra: dict | None = None) -> dict:
     d = mesh_stats(mesh, extra)
     _atomic_write(path, stats_json(d))
     return d
+
+
+# -- points as text (no JAX here: the `lepp` program's early reader, lepp.cli._background_read) --
+
+
+#: The text formats of points, by extension: `read_text_points`'s options (`lepp.io._readers`' table, the
+#: `lepp` program's early reader).
+TEXT_POINT_FORMATS = {".csv": {"commas": True, "header": True}, ".txt": {}, ".xyz": {"z": True}}
+
+
+def _finite_points(pts: np.ndarray, path: str, where: Callable[[int], str]) -> np.ndarray:
+    """`pts` unchanged if finite; else `ValueError` naming `path` and `where(first bad row)`."""
+    if pts.dtype.kind == "f" and not np.isfinite(pts).all():
+        bad = np.flatnonzero(~np.isfinite(pts).all(axis=1))
+        raise ValueError(f"{path}: {where(int(bad[0]))}: non-finite coordinate (NaN or inf)"
+                         + (f"; {bad.size} such points" if bad.size > 1 else ""))
+    return pts
+
+
+def _drop_header(raw: bytes) -> bytes:
+    """`raw` with its first non-empty line blanked if no token of it is a number (a CSV header)."""
+    m = re.search(rb"[^\s]", raw)
+    if m is None:
+        return raw
+    start = raw.rfind(b"\n", 0, m.start()) + 1
+    end = raw.find(b"\n", m.start())
+    end = len(raw) if end < 0 else end
+    for token in raw[start:end].split():
+        try:
+            float(token)
+            return raw
+        except ValueError:
+            pass
+    return raw[:start] + b" " * (end - start) + raw[end:]
+
+
+def read_text_points(path: str, *, commas: bool = False, header: bool = False, z: bool = False) -> np.ndarray:
+    """`x y` lines (or `x y 0` with `z`) of a text file as `(V, 2)` float64; `#` comments, blank lines allowed.
+
+    `commas`: `x,y` lines; `header`: a first line without numbers is skipped.
+    What `read_points` does for `.txt`, `.csv` and `.xyz` files
+    (`TEXT_POINT_FORMATS`); `ValueError` naming the file and line. Host, no
+    JAX.
+    """
+    raw = _read_bytes(path)
+    if commas:
+        raw = raw.replace(b",", b" ")  # (same length: line numbers are kept)
+    if header:
+        raw = _drop_header(raw)
+    _, counts = _tokens_per_line(raw)
+    ok = (counts == 0) | (counts == 2) | ((counts == 3) if z else False)
+    if not ok.all():
+        i = int(np.flatnonzero(~ok)[0])
+        want = "2 or 3 numbers 'x y [z]'" if z else "2 numbers 'x y'"
+        raise ValueError(f"{path}: line {i + 1}: expected {want}, got {counts[i]}")
+    lines = np.flatnonzero(counts)
+    cols = set(counts[lines].tolist())
+    if len(cols) > 1:
+        i = int(lines[np.flatnonzero(counts[lines] != counts[lines[0]])[0]])
+        raise ValueError(f"{path}: line {i + 1}: {counts[i]} numbers, but line {lines[0] + 1} has {counts[lines[0]]}")
+    d = cols.pop() if cols else 2
+    pts = _parse(raw, path, int(counts.sum()), False, "points").reshape(-1, d)
+    _finite_points(pts, path, lambda i: f"line {lines[i] + 1}")
+    if d == 3:
+        if (pts[:, 2] != 0).any():
+            i = int(np.flatnonzero(pts[:, 2] != 0)[0])
+            raise ValueError(f"{path}: line {lines[i] + 1}: z = {float(pts[i, 2])!r}; lepp meshes planar point sets only")
+        pts = np.ascontiguousarray(pts[:, :2])
+    return pts
