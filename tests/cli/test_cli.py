@@ -468,8 +468,8 @@ br.ele_table = broken  # the child fails otherwise than on the input: all read h
 early = br.start_early(["mesh", a + ".node"])
 tri, text = br.read_triangle_files(a + ".node", a + ".ele", vertex_text=True, fork=True, early=early)
 assert same(tri, a) and text.result() is None
-# a text file of points: parsed by the child as read_points parses it
-for name in ("p.txt", "p.csv"):
+# a file of points (text, or a .node without .ele): parsed by the child as read_points parses it
+for name in ("p.txt", "p.csv", "solo.node"):
     early = br.start_early(["mesh", "-o", "x.off", os.path.join(os.path.dirname(a), name)])
     assert isinstance(early, br.EarlyPoints)
     pts = br.early_points(early, os.path.join(os.path.dirname(a), name))
@@ -492,6 +492,7 @@ def test_early_reader(tmp_path, points):
     write_ele(tmp_path / "a.ele", tris)
     write_node(tmp_path / "b.node", pts[::-1])
     write_ele(tmp_path / "b.ele", len(pts) - 1 - tris)
+    write_node(tmp_path / "solo.node", pts)
     np.savetxt(tmp_path / "p.txt", pts, fmt="%.17g")
     np.savetxt(tmp_path / "p.csv", pts, fmt="%.17g", delimiter=",", header="x,y", comments="")
     (tmp_path / "bad.txt").write_text("0 0\n1 1 1\n")

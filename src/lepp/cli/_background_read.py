@@ -225,8 +225,8 @@ class EarlyReader(_Early):
 
 
 class EarlyPoints(_Early):
-    """The early child of a text file of points (`lepp.io.read_text_points`): it parses it into shared
-    memory (`early_points` takes the points). Host only."""
+    """The early child of a file of points (text, `lepp.io.read_text_points`, or a `.node` without `.ele`):
+    it parses it into shared memory (`early_points` takes the points). Host only."""
 
     def __init__(self, path: str, child: "_Child", shared: mmap.mmap):
         super().__init__((path,), child)
@@ -263,9 +263,10 @@ def start_early(argv: list[str]) -> _Early | None:
     case), with its `.ele` beside it and headers announcing at least
     `min_triangles` triangles and fewer than `HUGE_PAGES_MIN_POINTS` points
     (larger inputs start the program again first: `lepp._accel`), gives an
-    `EarlyReader`; else one argument that names a text file of points
-    (`lepp.io.TEXT_POINT_FORMATS`) of at least `10 min_triangles` bytes
-    (about 20 bytes a point, two triangles a point) gives an `EarlyPoints`.
+    `EarlyReader`; such a `.node` without `.ele` (points, at least
+    `min_triangles / 2`), or else one argument that names a text file of
+    points (`lepp.io.TEXT_POINT_FORMATS`) of at least `10 min_triangles`
+    bytes (about 20 bytes a point, two triangles a point), an `EarlyPoints`.
     A guess that the parsed command line does not confirm costs only the
     child's work (the reader of the input stops it). None where no child is
     started.
@@ -274,12 +275,27 @@ def start_early(argv: list[str]) -> _Early | None:
         return None
     nodes = [a for a in argv[1:] if a.lower().endswith(".node")]
     if len(nodes) == 1:
-        return _early_triangle_files(nodes[0])
-    from ..io import TEXT_POINT_FORMATS
+        node = nodes[0]
+        if os.path.exists(node[: -len(".node")] + ".ele"):
+            return _early_triangle_files(node)
+        head = _header(node, 1)  # points alone (below the restart's size, as for the files above)
+        if head is None or not 0 < head[0] < HUGE_PAGES_MIN_POINTS or not _child_pays_off(2 * head[0], True):
+            return None
+        return _early_points(node, lambda: read_node(node)[0])
+    from ..io import TEXT_POINT_FORMATS, read_text_points
 
     texts = [a for a in argv[1:] if os.path.splitext(a.lower())[1] in TEXT_POINT_FORMATS]
-    return _early_text_points(texts[0], TEXT_POINT_FORMATS[os.path.splitext(texts[0].lower())[1]]) \
-        if len(texts) == 1 and not nodes else None
+    if len(texts) != 1 or nodes:
+        return None
+    path = texts[0]
+    try:
+        size = os.path.getsize(path)
+    except OSError:
+        return None
+    if not _child_pays_off(size // 10, True):
+        return None
+    options = TEXT_POINT_FORMATS[os.path.splitext(path.lower())[1]]
+    return _early_points(path, lambda: read_text_points(path, **options))
 
 
 def _early_triangle_files(node: str) -> EarlyReader | None:
@@ -299,28 +315,20 @@ def _early_triangle_files(node: str) -> EarlyReader | None:
     return EarlyReader(node, ele, V, T, cols, child, shared, table, text)
 
 
-def _early_text_points(path: str, options: dict) -> EarlyPoints | None:
+def _early_points(path: str, parse: Callable[[], np.ndarray]) -> EarlyPoints | None:
     try:
-        size = os.path.getsize(path)
-    except OSError:
-        return None
-    if not _child_pays_off(size // 10, True):
-        return None
-    capacity = size // 3 + 1  # a point's line has at least 3 bytes ("0 0")
-    try:
+        capacity = os.path.getsize(path) // 3 + 1  # a point's line has at least 3 bytes ("0 0")
         shared = mmap.mmap(-1, 16 * capacity)  # anonymous, shared with the child; only the points' pages are used
     except (OSError, OverflowError, ValueError):
         return None
-    return EarlyPoints(path, _fork(lambda w: _points_child(w, path, options, shared, capacity)), shared)
+    return EarlyPoints(path, _fork(lambda w: _points_child(w, parse, shared, capacity)), shared)
 
 
-def _points_child(w: int, path: str, options: dict, shared: mmap.mmap, capacity: int) -> None:
-    """What the early child of a points file does: one message, `points V` (the points in `shared`) or
-    `fallback` (any error: the parent reads the file itself and reports it)."""
-    from ..io import read_text_points
-
+def _points_child(w: int, parse: Callable[[], np.ndarray], shared: mmap.mmap, capacity: int) -> None:
+    """What the early child of a points file does: one message, `points V` (`parse()`'s points in `shared`)
+    or `fallback` (any error: the parent reads the file itself and reports it)."""
     try:
-        points = read_text_points(path, **options)
+        points = parse()
         if points.dtype != np.float64 or points.shape[0] > capacity:
             raise ValueError
         np.frombuffer(shared, np.float64, points.size)[...] = points.reshape(-1)
