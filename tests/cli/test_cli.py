@@ -558,6 +558,8 @@ def test_announced_points_decide_the_restart(tmp_path):
     np.save(tmp_path / "p.npy", np.zeros((10, 2)))
     np.save(tmp_path / "flat.npy", np.zeros(10))
     (tmp_path / "bad.npy").write_bytes(b"not an array")
+    literal = b"{'descr': '<f8', 'fortran_order': False, 'shape': (10, 2"  # unclosed: the parser raises TokenError
+    (tmp_path / "cut.npy").write_bytes(b"\x93NUMPY\x01\x00" + (len(literal) + 1).to_bytes(2, "little") + literal + b"\n")
     for version, name in (((1, 0), "big.npy"), ((2, 0), "big2.npy")):  # headers alone: what is read first
         with open(tmp_path / name, "wb") as f:  # (the writers put the magic string first)
             header = {"descr": "<f8", "fortran_order": False, "shape": (6000000, 2)}
@@ -568,7 +570,7 @@ def test_announced_points_decide_the_restart(tmp_path):
                            ([str(tmp_path / "big.node")], 6000000), ([str(tmp_path / "BIG.NODE")], 7000000),
                            ([str(tmp_path / "p.npy")], 10), ([str(tmp_path / "big.npy")], 6000000),
                            ([str(tmp_path / "big2.npy")], 6000000), ([str(tmp_path / "flat.npy")], 0),
-                           ([str(tmp_path / "bad.npy")], 0), ([str(tmp_path / "p.txt")], 0),
+                           ([str(tmp_path / "bad.npy")], 0), ([str(tmp_path / "cut.npy")], 0), ([str(tmp_path / "p.txt")], 0),
                            ([str(tmp_path / "missing.node")], 0)):
         argv = argv if argv[0] == "mesh" else ["mesh", *argv, "-o", "x.off"]
         assert _cli._announced_points(parser.parse_args(argv)) == expected

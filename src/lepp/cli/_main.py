@@ -407,13 +407,11 @@ def _announced_points(args: argparse.Namespace) -> int:
         head = _header(path, 1)
         return head[0] if head else 0
     if path.lower().endswith(".npy"):
-        import numpy as np
+        from ..io import npy_header
 
         try:
             with open(path, "rb") as f:
-                version = np.lib.format.read_magic(f)
-                read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-                shape = read(f)[0]
+                shape, _ = npy_header(f, path)
         except (OSError, ValueError):  # (the reader explains, later)
             return 0
         return int(shape[0]) if len(shape) == 2 else 0

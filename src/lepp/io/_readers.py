@@ -49,7 +49,7 @@ from ._pslg import PSLG, Domain, _attribute_interfaces, triangulate_pslg
 from ._text import TEXT_POINT_FORMATS, _finite_points, read_text_points, read_off
 
 __all__ = ["KINDS", "InputFormat", "read_input", "supported_inputs", "describe_inputs", "read_points",
-           "read_triangulation", "read_polygons", "load_mesh"]
+           "read_triangulation", "read_polygons", "load_mesh", "npy_header"]
 
 KINDS = ("points", "triangulation", "domain", "polygons")
 _NAMES = {"points": "a point set", "triangulation": "a triangulation", "domain": "a domain",
@@ -123,12 +123,9 @@ def _planar(points: np.ndarray, path: str) -> np.ndarray:
 # -- points: .npy, .npz, text ----------------------------------------------------------
 
 
-def _npy_header(f, size: int, where: str) -> None:
-    """Check an `.npy` stream's magic, header and announced size against `size` bytes; leaves `f` anywhere.
-
-    Points must be a `(V, 2)` real array; the data the header announces must
-    fit in the file (so an impossible shape is refused before any allocation).
-    """
+def npy_header(f, where: str) -> tuple[tuple, np.dtype]:
+    """`(shape, dtype)` that the `.npy` stream `f` announces (read from its start: magic string, version,
+    header; `f` is left after the header). `ValueError` naming `where` if it is no `.npy` array. Host only."""
     fmt = np.lib.format
     magic = f.read(6)
     if not magic:
@@ -149,6 +146,16 @@ def _npy_header(f, size: int, where: str) -> None:
                 raise ValueError(f"unknown .npy format version {version}")
     except Exception as e:  # NumPy's header parser: ValueError, SyntaxError, tokenize.TokenError, RecursionError...
         raise ValueError(f"{where}: not a NumPy .npy array file ({_one_line(e) or type(e).__name__})") from None
+    return shape, dtype
+
+
+def _npy_header(f, size: int, where: str) -> None:
+    """Check an `.npy` stream's magic, header and announced size against `size` bytes; leaves `f` anywhere.
+
+    Points must be a `(V, 2)` real array; the data the header announces must
+    fit in the file (so an impossible shape is refused before any allocation).
+    """
+    shape, dtype = npy_header(f, where)
     if dtype.kind not in "iuf" or dtype.fields is not None:
         raise ValueError(f"{where}: points must be real numbers, got dtype {dtype}")
     if len(shape) != 2 or shape[1] != 2:
