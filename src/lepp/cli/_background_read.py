@@ -223,6 +223,13 @@ class EarlyReader(_Early):
     def _let_go(self) -> None:
         self.shared = self.table = self.text = None
 
+    def take_over(self):
+        """`(child, shared, text, (table, T, cols))` for `read_triangle_files`, which owns them from now on."""
+        taken = self.child, self.shared, self.text, (self.table, self.T, self.cols)
+        self.child = None
+        self._let_go()
+        return taken
+
 
 class EarlyPoints(_Early):
     """The early child of a file of points (text, `lepp.io.read_text_points`, or a `.node` without `.ele`):
@@ -367,9 +374,8 @@ def read_triangle_files(node: str, ele: str, work: Callable[[int, int], None] | 
         early.close()
         early = None
     if early is not None:  # ours now: its buffers go when this is done with them
-        V, T, child, shared, text = early.V, early.T, early.child, early.shared, early.text
-        ele_buffer = (early.table, T, early.cols)
-        early.child = early.shared = early.text = early.table = None
+        V, T = early.V, early.T
+        child, shared, text, ele_buffer = early.take_over()
     else:
         ele_buffer = None
         hn, he = _header(node, 4), _header(ele, 3)
