@@ -19,7 +19,8 @@ import lepp.kernels
 import reference as ref
 import triangulations as tg
 import lepp.polygons
-from lepp.polygons import _repair  # internals: candidates, runs, pinches, subtree areas, tip fans, choose_split
+from lepp.polygons import _repair, _separate, _tips  # internals: candidates, runs, pinches (_tips); subtree areas,
+# tip fans, choose_split (_repair); tree members (_separate)
 from repair_checks import check_tip_choices, region_state_of, tip_setup
 
 
@@ -83,9 +84,9 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     T, V = tri.num_triangles, tri.num_points
     tris = np.asarray(tri.triangles)
     tw = ref.twins(tris)
-    barrier, corner_code = _repair.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
+    barrier, corner_code = _tips.repair_candidates(jnp.asarray(p.triangles), jnp.asarray(p.twins), jnp.asarray(frontier),
                                              jnp.asarray(region))
-    code, many = _repair.vertex_runs(p.num_points, jnp.asarray(p.triangles), corner_code)
+    code, many = _tips.vertex_runs(p.num_points, jnp.asarray(p.triangles), corner_code)
     barrier, code, many = np.asarray(barrier), np.asarray(code), np.asarray(many)
     runs = code >> 1  # code = 2 * runs + (on the boundary), per vertex
     expect = [h for h in range(3 * T) if frontier[h] and tw[h] is not None and region[h // 3] == region[tw[h] // 3]]
@@ -104,7 +105,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     np.testing.assert_array_equal(many[: 3 * T], lots[tris.reshape(-1)] & run_start)
     # tips among the barrier half-edges' origins
     ptw = np.asarray(p.twins)
-    tips, bh = _repair.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
+    tips, bh = _tips.tips_at(np.flatnonzero(barrier), np.asarray(p.triangles), ptw, frontier)
     np.testing.assert_array_equal(tips, ref.tips_of_frontier(tris, frontier[: 3 * T], V))
     assert all(tris[h // 3, h % 3] == v and barrier[h] for v, h in zip(tips.tolist(), bh.tolist()))
     # every vertex where a region has two fans (two frontier out-half-edges in it) is a pinch candidate
@@ -112,7 +113,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     for h in np.flatnonzero(frontier[: 3 * T]):
         fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
     twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
-    vertices, start, boundary = _repair.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles),
+    vertices, start, boundary = _tips.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles),
                                                          region)
     assert set(twice) <= set(vertices.tolist())
     # expected: a region with two runs (two run starts), or an end of a barrier edge
@@ -200,7 +201,7 @@ def test_tree_members_are_the_trees_of_the_forest(kind, n, seed):
     parent[cut] = cut  # cut links: their children become roots
     root_of = np.array(ref.first_marked(parent, parent == np.arange(T)))
     for r in rng.permutation(np.flatnonzero(parent == np.arange(T)))[:40]:
-        np.testing.assert_array_equal(_repair.tree_members(parent, twins, int(r)), np.flatnonzero(root_of == r))
+        np.testing.assert_array_equal(_separate.tree_members(parent, twins, int(r)), np.flatnonzero(root_of == r))
 
 
 # --- candidates and the split choice ------------------------------------------

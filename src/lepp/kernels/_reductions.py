@@ -143,7 +143,7 @@ def run_code(twins, region):
 
     A corner (out-half-edge) starts a run when its edge is on the boundary or
     has another region across (module docs of `region_vertex_counts`; the
-    repair's pinch search uses the same runs, `lepp.polygons._repair`).
+    repair's pinch search uses the same runs, `lepp.polygons._tips`).
     """
     nh = twins.shape[0]
     reg_h = per_half_edge(region)

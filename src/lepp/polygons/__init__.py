@@ -9,7 +9,9 @@ bottom in `lepp/polygons/_mesh.py`.
 from ._boundary import tree_walk
 from ._csr import CSRPolygons, Polygons, meshio_cell_blocks, polygon_rings, ranks, shoelace_areas
 from ._mesh import PolygonMesh, mesh
-from ._repair import REPAIR_NAMES, Criterion, Repair, RepairResult, find_tips, repair_barriers
+from ._criteria import REPAIR_NAMES, Criterion, Repair
+from ._repair import RepairResult, repair_barriers
+from ._tips import find_tips
 from ._trees import cut_links, subtree_sums, tree_levels, tree_links
 
 __all__ = [

@@ -10,7 +10,6 @@ import dataclasses
 import functools
 import time
 
-import jax
 import numpy as np
 
 from .._accel import jit
@@ -21,17 +20,10 @@ from ..triangulation import Triangulation, fine_bucket_size, normalization_expon
 from ._boundary import tree_walk
 from ._csr import CSRPolygons
 from ._polylla import PolyllaFixes, polylla_fields
-from ._repair import (
-    Criterion,
-    Repair,
-    mark_cuts,
-    pinch_candidates,
-    repair_barriers,
-    repair_candidates,
-    separate_remaining,
-    tips_at,
-    vertex_runs,
-)
+from ._criteria import Criterion, Repair
+from ._repair import mark_cuts, repair_barriers
+from ._separate import separate_remaining
+from ._tips import pinch_candidates, repair_candidates, tips_at, vertex_runs
 from ._trees import cut_links, tree_links
 
 __all__ = ["PolygonMesh", "mesh"]

@@ -57,7 +57,8 @@ from ..kernels import EdgeLabel, is_frontier
 from ..triangulation import Triangulation, next_half_edge, normalization_exponent, scaled
 from ._boundary import tree_walk
 from ._csr import polygon_rings, ranks
-from ._repair import mark_cuts, separate
+from ._repair import mark_cuts
+from ._separate import separate
 from ._trees import cut_links, tree_links
 
 __all__ = ["PolyllaFixes", "polylla_fields", "reference_longest"]
