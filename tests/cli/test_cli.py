@@ -549,6 +549,24 @@ def test_importing_lepp_starts_no_jax_backend():
     assert r.stdout.strip() == "False"
 
 
+def test_help_and_parsing_import_no_jax():
+    """`lepp --help`, `lepp mesh --help` and parsing a `lepp mesh` command line import no JAX (0.2 s, not 1 s):
+    the parser builds only the options of the subcommand named, and the restart with malloc's huge pages
+    comes before the import. `lepp quality --help` lists the metrics, which imports it."""
+    code = ("import contextlib, io, sys, lepp.cli._main as m\n"
+            "argv = sys.argv[1:]\n"
+            "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()) as out:\n"
+            "    m.build_parser(argv).parse_args(argv)\n"
+            "print('jax' in sys.modules, 'usage: lepp' in out.getvalue())\n")
+    for argv, jax_imported, usage in ((["--help"], False, True), (["mesh", "--help"], False, True),
+                                      (["mesh", "x.node", "-o", "y.off"], False, False),
+                                      (["mesh", "--random", "1e3", "--repair", "middle", "-o", "y.off"], False, False),
+                                      (["quality", "--help"], True, True)):
+        r = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.split() == [str(jax_imported), str(usage)], (argv, r.stdout)
+
+
 def test_announced_points_decide_the_restart(tmp_path):
     """`--random N`, a `.node` header and a `.npy` header announce their points before reading (the restart with
     malloc's huge pages is for large ones); other inputs announce none."""

@@ -145,7 +145,7 @@ OTHER_ERRORS = [
 def test_quality_plot_stats_outputs_checked_first(folder, capsys, monkeypatch, args, line):
     monkeypatch.setattr(lepp.cli._cmd_quality, "load_mesh_input", _never_read)
     monkeypatch.setattr(lepp.cli._cmd_plot, "load_mesh_input", _never_read)
-    monkeypatch.setattr(lepp.cli._cmd_stats, "table_from_args", _never_read)
+    monkeypatch.setattr(lepp.studies, "table_from_args", _never_read)  # (imported by `lepp stats` when it runs)
     before = snapshot(folder)
     rc, out, err = run(args, capsys)
     line = f"lepp: error: {line.format(folder=folder)}"

@@ -10,7 +10,8 @@ def main(argv: list[str] | None = None) -> int:
 
     Without `argv` (the program itself) a forked child may first start
     reading a large Triangle input, before the meshing code and JAX are
-    imported (`lepp.cli._background_read.start_early`).
+    imported (`lepp.cli._background_read.start_early`). `lepp --help` and
+    the parsing of a `lepp mesh` command line import no JAX.
     """
     early = None
     if argv is None:
@@ -18,7 +19,7 @@ def main(argv: list[str] | None = None) -> int:
 
         early = start_early(sys.argv[1:])
     try:
-        from ._main import main as run  # imports JAX
+        from ._main import main as run  # (no JAX yet: the command imports it once its arguments are parsed)
     except BaseException:  # (interrupted) do not leave the child behind
         if early is not None:
             early.close()

@@ -16,13 +16,14 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..studies import METRICS
 from ._cmd_quality import figure_png
 from ._domain import add_mesh_input_arguments, load_mesh_input
 from ._main import UI, CLIError, command, input_files, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
+    from ..studies import METRICS
+
     add_mesh_input_arguments(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.png", help="image file (png, pdf, svg...)")
     p.add_argument("--color", choices=("none", "neighbours") + METRICS, default="neighbours",
@@ -44,7 +45,7 @@ def plot(args: argparse.Namespace, ui: UI) -> int:
 
     check_outputs({"-o": args.output}, input_files(args.mesh), formats={"-o": "image"})
     layers = args.triangulation or args.frontier or args.repairs or args.tips
-    from ..studies import plot_mesh
+    from ..studies import METRICS, plot_mesh
 
     with ui.phase(f"reading {os.path.basename(args.mesh)}"):
         m, _ = load_mesh_input(args)

@@ -19,12 +19,13 @@ import io
 import json
 import os
 
-from ..studies import METRICS
 from ._domain import add_mesh_input_arguments, load_mesh_input
 from ._main import UI, CLIError, command, input_files, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
+    from ..studies import METRICS
+
     add_mesh_input_arguments(p)
     p.add_argument("--hist", action="store_true", help="also print a text histogram of every metric")
     p.add_argument("--bins", type=int, default=10, metavar="N", help="histogram bins (default 10)")

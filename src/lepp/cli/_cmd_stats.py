@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import argparse
 
-from ..studies import add_stats_arguments, stats_outputs, stats_report, table_from_args
 from ._main import UI, command, stage_outputs
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
+    from ..studies import add_stats_arguments
+
     add_stats_arguments(p, quiet=False)  # -q/--quiet comes with every subcommand
 
 
@@ -24,6 +25,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
          arguments=_arguments)
 def stats(args: argparse.Namespace, ui: UI) -> int:
     from ..io import check_outputs
+    from ..studies import stats_outputs, stats_report, table_from_args
 
     check_outputs({f"--{o}": getattr(args, o) for o in ("csv", "json", "markdown")})  # before a long run
     # ui.stream: lepp's own stderr (lepp.cli._xla_log)

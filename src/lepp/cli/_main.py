@@ -25,7 +25,9 @@ edit) with a function registered by `@command`:
         return 0                                 # None also means 0
 
 Rules for subcommand modules: import heavy optional packages (matplotlib)
-inside the function, not at module level; report bad input by raising
+and JAX (`lepp.studies`, `lepp.polygons.mesh`) inside the functions, not at module
+level (`lepp --help` imports every subcommand module, and only the named
+subcommand's `arguments` runs: `build_parser`); report bad input by raising
 `CLIError`, `ValueError` or `OSError` (`main` prints the one-line
 `lepp: error: ...` and exits with status 2, no traceback; so do a
 `MemoryError` and scipy's `QhullError`; any other exception is a bug: exit
@@ -59,8 +61,8 @@ import time
 import traceback
 from typing import Callable, Iterator
 
-from .._accel import HUGE_PAGES_MIN_POINTS, executable_cache, huge_pages, restart_with_malloc_huge_pages
-from ..polygons import REPAIR_NAMES
+from .._accel import HUGE_PAGES_MIN_POINTS, huge_pages, restart_with_malloc_huge_pages  # (no JAX)
+from ..polygons import REPAIR_NAMES  # (no JAX: lepp.polygons._criteria)
 from ._errors import CLIError
 from ._xla_log import live_stderr, xla_log_filtered
 
@@ -483,7 +485,9 @@ def _seconds_since_process_start() -> float:
 
 
 def _enable_kernel_caches() -> bool:
-    """Turn on the caches of compiled kernels (see the module docstring); True if on."""
+    """Turn on the caches of compiled kernels (see the module docstring); True if on. Imports JAX."""
+    from .._accel import executable_cache
+
     if os.environ.get("LEPP_NO_COMPILE_CACHE", "") not in ("", "0"):
         return False
     folder = os.environ.get("LEPP_CACHE_DIR") or os.path.join(
@@ -502,16 +506,21 @@ def _load_subcommand_modules() -> None:
                 sys.stderr.write(f"lepp: warning: subcommand module {info.name} failed to load: {e}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The `lepp` parser: every subcommand with its options, or, given the `argv` it will parse, only the options
+    of the subcommand `argv` names (the others are listed by name): some options import JAX to list their
+    choices (`lepp quality --metric`), and `lepp --help` or `lepp mesh ...` are parsed before JAX is imported."""
     from .._version import __version__
 
     _load_subcommand_modules()
     parser = _Parser(prog="lepp", description="Polygon meshes from terminal-edge regions (Polylla).")
     parser.add_argument("--version", action="version", version=f"lepp {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    named = None if argv is None else next((a for a in argv if not a.startswith("-")), None)
     for cmd in COMMANDS.values():
         p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
-        cmd.arguments(p)
+        if argv is None or cmd.name == named:
+            cmd.arguments(p)
         p.add_argument("-v", "--verbose", action="store_true", help="log every phase with its time on stderr")
         p.add_argument("-q", "--quiet", action="store_true", help="no summary, no progress")
     return parser
@@ -547,8 +556,9 @@ def main(argv: list[str] | None = None, *, early=None) -> int:
 def _run(argv: list[str] | None, early=None) -> int:
     startup = _seconds_since_process_start()
     t_start = time.perf_counter()
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else argv
+    parser = build_parser(words)
+    args = parser.parse_args(words)
     args.own_process = argv is None  # the program itself: it may fork a reader (lepp.cli._background_read)
     args.early_reader = early
     if args.own_process:  # process-wide settings: only in lepp's own process (lepp._accel)

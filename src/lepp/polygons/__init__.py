@@ -3,35 +3,12 @@
 `mesh` is the driver: triangulation → exact longest edges → labels →
 regions (JAX) → tips and the repair (NumPy) → the boundary walk over the
 region trees → a `PolygonMesh` of CSR polygons. Its phases read top to
-bottom in `lepp/polygons/_mesh.py`.
+bottom in `lepp/polygons/_mesh.py`. The repair criteria
+(`Repair`, `REPAIR_NAMES`) import no JAX: the command line reads them first.
 """
 
-from ._boundary import tree_walk
-from ._csr import CSRPolygons, Polygons, meshio_cell_blocks, polygon_rings, ranks, shoelace_areas
-from ._mesh import PolygonMesh, mesh
-from ._criteria import REPAIR_NAMES, Criterion, Repair
-from ._repair import RepairResult, repair_barriers
-from ._tips import find_tips
-from ._trees import cut_links, subtree_sums, tree_levels, tree_links
+from .._namespace import lazy_namespace as _lazy_namespace
 
-__all__ = [
-    "mesh",
-    "PolygonMesh",
-    "Repair",
-    "REPAIR_NAMES",
-    "Criterion",
-    "RepairResult",
-    "find_tips",
-    "repair_barriers",
-    "tree_links",
-    "cut_links",
-    "tree_levels",
-    "subtree_sums",
-    "tree_walk",
-    "CSRPolygons",
-    "Polygons",
-    "meshio_cell_blocks",
-    "polygon_rings",
-    "ranks",
-    "shoelace_areas",
-]
+# The names of `__init__.pyi`, each imported from its module when first used: importing one module of
+# this package imports none of the others (lepp._namespace).
+__getattr__, __dir__, __all__ = _lazy_namespace(__name__, __file__)
