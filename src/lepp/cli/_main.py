@@ -554,8 +554,6 @@ def main(argv: list[str] | None = None, *, early=None) -> int:
 
 
 def _run(argv: list[str] | None, early=None) -> int:
-    startup = _seconds_since_process_start()
-    t_start = time.perf_counter()
     words = sys.argv[1:] if argv is None else argv
     parser = build_parser(words)
     args = parser.parse_args(words)
@@ -570,9 +568,11 @@ def _run(argv: list[str] | None, early=None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_INPUT
+    import jax  # noqa: F401  (every subcommand needs it: imported once the arguments are parsed, in "startup")
+
     ui = UI(verbose=args.verbose, quiet=args.quiet)
-    ui.t_start = t_start
-    ui.times["startup"] = startup
+    ui.t_start = time.perf_counter()
+    ui.times["startup"] = _seconds_since_process_start()
     cached = _enable_kernel_caches()
     try:
         with xla_log_filtered() if cached else contextlib.nullcontext():
