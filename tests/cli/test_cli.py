@@ -567,6 +567,18 @@ def test_help_and_parsing_import_no_jax():
         assert r.stdout.split() == [str(jax_imported), str(usage)], (argv, r.stdout)
 
 
+def test_an_interrupt_while_jax_loads_is_reported(tmp_path, capsys, monkeypatch):
+    """Ctrl-C while the command imports JAX and turns its caches on (after parsing) is `lepp: interrupted`,
+    status 130 and no output, like one during the work."""
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_cli, "_enable_kernel_caches", interrupted)
+    rc, out, err = run(["mesh", "--random", "30", "-o", str(tmp_path / "m.off")], capsys)
+    assert (rc, out, err) == (130, "", "lepp: interrupted\n")
+    assert not os.listdir(tmp_path)
+
+
 def test_announced_points_decide_the_restart(tmp_path):
     """`--random N`, a `.node` header and a `.npy` header announce their points before reading (the restart with
     malloc's huge pages is for large ones); other inputs announce none."""

@@ -568,13 +568,13 @@ def _run(argv: list[str] | None, early=None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return EXIT_INPUT
-    import jax  # noqa: F401  (every subcommand needs it: imported once the arguments are parsed, in "startup")
-
     ui = UI(verbose=args.verbose, quiet=args.quiet)
-    ui.t_start = time.perf_counter()
-    ui.times["startup"] = _seconds_since_process_start()
-    cached = _enable_kernel_caches()
     try:
+        import jax  # noqa: F401  (every subcommand needs it: imported once the arguments are parsed, in "startup")
+
+        ui.t_start = time.perf_counter()
+        ui.times["startup"] = _seconds_since_process_start()
+        cached = _enable_kernel_caches()
         with xla_log_filtered() if cached else contextlib.nullcontext():
             return COMMANDS[args.command].run(args, ui) or 0
     except KeyboardInterrupt:
