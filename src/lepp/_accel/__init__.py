@@ -1,6 +1,7 @@
 """Every speed device of lepp in one place (private): host threads with one policy, aligned buffers,
 passes in blocks, huge pages (off for the `lepp` program's small inputs; for large ones, malloc's too), Triangle's input order, compiled
-kernels kept on disk (`jit`, `executable_cache`).
+kernels kept on disk (`jit`, `executable_cache`), large float text parsed by Arrow where pyarrow is installed
+(`fast_floats`).
 
 The algorithm modules call these and read as the method does; nothing else
 in the package starts a thread or aligns a buffer. `THREAD_MIN_WORK` is the

@@ -14,13 +14,16 @@ import warnings
 
 import numpy as np
 
+from .._accel import fast_floats
+
 COMMENT = re.compile(rb"#[^\n]*")
 
 
 def read_numbers(path: str, integer: bool = False) -> np.ndarray:
     """All whitespace-separated numbers of a text file, comments removed.
 
-    Parsed in C by `np.fromstring`. Returns float64, or int64 when `integer`
+    Parsed in C by `np.fromstring` (large float input by Arrow where pyarrow is
+    installed: `lepp._accel.fast_floats`, the same values). Returns float64, or int64 when `integer`
     is set and every token is an integer (otherwise float64 as well).
     """
     return parse_numbers(read_bytes(path), path, integer)
@@ -44,6 +47,9 @@ def parse_numbers(raw: bytes, path: str, integer: bool = False, first_line: int 
         raw = COMMENT.sub(b"", raw)
     if not raw or raw.isspace():  # (isspace stops at the first other byte; strip would copy)
         return np.zeros(0, np.int64 if integer else np.float64)
+    fast = None if integer else fast_floats(raw)  # Arrow's parser for large float input, if installed (lepp._accel)
+    if fast is not None:
+        return fast
     for dtype in (np.int64, np.float64) if integer else (np.float64,):
         try:
             with warnings.catch_warnings():
