@@ -10,7 +10,7 @@ what NumPy would:
 
 - below `ARROW_PARSE_MIN_BYTES` (env `LEPP_ARROW_PARSE_MIN`; a huge value
   turns it off): the import of pyarrow costs more than it saves;
-- where pyarrow is not installed (`pip install lepp[fast]`);
+- where pyarrow is not installed (`pip install lepp[fast]`) or fails to import;
 - where the text holds any byte other than digits, `+ - . e E` and
   whitespace (no `inf`, `nan`, hexadecimal or other spellings reach Arrow);
 - where Arrow refuses any token (a lone `e`, `1e`, `+1` in some versions,
@@ -55,7 +55,7 @@ def fast_floats(raw: bytes) -> np.ndarray | None:
     try:
         import pyarrow as pa
         import pyarrow.csv as csv
-    except ImportError:
+    except Exception:  # not installed, or broken: an accelerator never stops a read
         return None
     try:
         table = csv.read_csv(
