@@ -245,3 +245,13 @@ def test_read_points_node_and_missing(tmp_path):
     assert np.array_equal(lepp.read_points(tmp_path / "p.node"), pts)
     with pytest.raises(FileNotFoundError, match="missing.txt"):
         lepp.read_points(tmp_path / "missing.txt")
+
+
+def test_tokens_are_split_at_ascii_whitespace_only():
+    """The line-structure check of the text readers (`_tokens_per_line`) counts tokens as `bytes.split` does: at
+    the six ASCII whitespace bytes, and at no other of the 256 (a plain-Python reference, line by line)."""
+    for v in range(256):
+        raw = b"1" + bytes([v]) + b"2\n3"
+        starts, counts = _io._tokens_per_line(raw)
+        assert len(starts) == len(raw.split()), v
+        assert counts.tolist() == [len(line.split()) for line in raw.split(b"\n")], v

@@ -44,8 +44,6 @@ __all__ = ["write_off", "read_off", "off_bytes", "off_chunks", "mesh_stats", "wr
            "TEXT_POINT_FORMATS"]
 
 _INTEGER = re.compile(rb"[+-]?[0-9]+")  # what NumPy's int64 text parser reads
-_SPACE = np.zeros(256, bool)
-_SPACE[[9, 10, 11, 12, 13, 32]] = True
 
 
 # -- formatting -------------------------------------------------------------
@@ -395,7 +393,7 @@ def _read_bytes(path) -> bytes:
 def _tokens_per_line(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
     """Token start positions `(M,)` int64 and tokens on every line `(L,)` int64."""
     a = np.frombuffer(raw, np.uint8)
-    space = _SPACE[a]
+    space = (a == 32) | (a - np.uint8(9) <= np.uint8(4))  # 9-13 (\t \n \v \f \r); below 9 wraps past 4
     start = ~space
     start[1:] &= space[:-1]
     line_starts = np.concatenate([[0], np.flatnonzero(a == 10) + 1])
