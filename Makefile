@@ -15,15 +15,16 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/python examples/demo.py
 
-# twice: JAX's x64 on (float64 kernels) and off (JAX's default, the users' mode; conftest.py)
+# twice: JAX's x64 on (float64 kernels) and off (JAX's default, the users' mode; conftest.py); the second run parses
+# text of every size with Arrow's parser (lepp._accel.fast_floats), the first leaves small files to NumPy's
 test: $(STAMP)
 	$(BIN)/python -m pytest -q --x64=on
-	$(BIN)/python -m pytest -q --x64=off
+	LEPP_ARROW_PARSE_MIN=0 $(BIN)/python -m pytest -q --x64=off
 
 # also the long runs marked `slow`
 test-all: $(STAMP)
 	$(BIN)/python -m pytest -q -m "" --x64=on
-	$(BIN)/python -m pytest -q -m "" --x64=off
+	LEPP_ARROW_PARSE_MIN=0 $(BIN)/python -m pytest -q -m "" --x64=off
 
 # the speed targets in one table (benchmarks/bench_targets.py; 1e6 and 1e7 points, a few minutes)
 bench: $(STAMP)

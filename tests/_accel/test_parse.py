@@ -45,6 +45,7 @@ def test_what_arrow_does_not_surely_read_is_handed_back(monkeypatch, text):
 
 
 def test_small_texts_and_no_pyarrow_are_left_to_numpy(monkeypatch):
+    monkeypatch.delenv("LEPP_ARROW_PARSE_MIN", raising=False)  # (`make test` sets it for its second run)
     text = b"0.5 0.25\n" * 10
     assert fast_floats(text) is None  # below ARROW_PARSE_MIN_BYTES: importing pyarrow would cost more
     monkeypatch.setenv("LEPP_ARROW_PARSE_MIN", "0")
