@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import types
 
 import numpy as np
@@ -255,3 +256,19 @@ def test_tokens_are_split_at_ascii_whitespace_only():
         starts, counts = _io._tokens_per_line(raw)
         assert len(starts) == len(raw.split()), v
         assert counts.tolist() == [len(line.split()) for line in raw.split(b"\n")], v
+
+
+@pytest.mark.parametrize("block", [1, 3, 7, 64, 1 << 24])
+def test_tokens_per_line_in_blocks_of_lines(monkeypatch, block):
+    """Counted in blocks of whole lines (`_LINE_BLOCK` bytes, lines longer than a block kept whole), the token
+    starts and the tokens per line are those of a plain-Python count over the whole text."""
+    monkeypatch.setattr(_io, "_LINE_BLOCK", block)
+    rng = np.random.default_rng(block)
+    for _ in range(30):
+        words = rng.choice([b"1", b"23", b"4.5e6", b" ", b"  ", b"\t", b"\n", b"\n\n", b"\r\n"], size=rng.integers(0, 60))
+        raw = b"".join(words)
+        starts, counts = _io._tokens_per_line(raw)
+        lines = raw.split(b"\n")
+        lines = lines[:-1] if raw.endswith(b"\n") else lines  # a final newline starts no line
+        assert counts.tolist() == [len(line.split()) for line in lines] if raw else counts.size == 0, raw
+        assert starts.tolist() == [m.start() for m in re.finditer(rb"\S+", raw)], raw

@@ -390,17 +390,36 @@ def _read_bytes(path) -> bytes:
     return raw
 
 
+_LINE_BLOCK = 1 << 24  # bytes of text looked at together by `_tokens_per_line` (its temporaries are ~10x that)
+
+
 def _tokens_per_line(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
-    """Token start positions `(M,)` int64 and tokens on every line `(L,)` int64."""
+    """Token start positions `(M,)` int64 and tokens on every line `(L,)` int64.
+
+    In blocks of whole lines of about `_LINE_BLOCK` bytes, so that the
+    temporaries (bytes, masks, the int64 counting) stay a few times a
+    block, not a few times the file (4.5 GB for 400 MB of text before).
+    """
     a = np.frombuffer(raw, np.uint8)
+    starts, counts = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
+    lo = 0
+    while lo < a.size:
+        hi = raw.find(b"\n", lo + _LINE_BLOCK - 1) + 1 or a.size  # after a newline (a longer line: its end)
+        s, c = _block_tokens_per_line(a[lo:hi])
+        starts.append(s + lo)
+        counts.append(c)
+        lo = hi
+    return np.concatenate(starts), np.concatenate(counts)
+
+
+def _block_tokens_per_line(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`_tokens_per_line` of bytes `a` that start a line (`(n,)` uint8, `n > 0`)."""
     space = (a == 32) | (a - np.uint8(9) <= np.uint8(4))  # 9-13 (\t \n \v \f \r); below 9 wraps past 4
     start = ~space
     start[1:] &= space[:-1]
     line_starts = np.concatenate([[0], np.flatnonzero(a == 10) + 1])
     line_starts = line_starts[line_starts < a.size]
-    counts = (np.add.reduceat(start.view(np.uint8), line_starts, dtype=np.int64)
-              if a.size else np.zeros(0, np.int64))
-    return np.flatnonzero(start), counts
+    return np.flatnonzero(start), np.add.reduceat(start.view(np.uint8), line_starts, dtype=np.int64)
 
 
 def _token(raw: bytes, pos) -> bytes:
