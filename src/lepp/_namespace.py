@@ -5,9 +5,9 @@ name` line per module (`from . import sub` for a subpackage), and its
 `__all__`: what readers and type checkers see. Its `__init__.py` runs
 `__getattr__, __dir__, __all__ = lazy_namespace(__name__, __file__)`
 (PEP 562), so importing the package, or one module of it, imports none of
-the others. `lepp`, `lepp.triangulation`, `lepp._accel`, `lepp.io` and
-`lepp.polygons` are built this way, so that the `lepp` program can fork its
-Triangle-file reader before JAX is imported
+the others. `lepp`, `lepp.triangulation`, `lepp._accel`, `lepp.io`,
+`lepp.polygons` and `lepp.studies` are built this way, so that the `lepp`
+program can fork its Triangle-file reader before JAX is imported
 (`lepp.cli._background_read.start_early`) and parse its command line without
 it.
 """

@@ -137,7 +137,7 @@ def test_every_top_level_name_resolves(name):
     assert getattr(lepp, name) is not None
 
 
-LAZY = ["lepp", "lepp.triangulation", "lepp._accel", "lepp.io", "lepp.polygons"]  # lepp._namespace
+LAZY = ["lepp", "lepp.triangulation", "lepp._accel", "lepp.io", "lepp.polygons", "lepp.studies"]  # lepp._namespace
 
 
 @pytest.mark.parametrize("package", LAZY)

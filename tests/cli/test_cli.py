@@ -550,9 +550,10 @@ def test_importing_lepp_starts_no_jax_backend():
 
 
 def test_help_and_parsing_import_no_jax():
-    """`lepp --help`, `lepp mesh --help` and parsing a `lepp mesh` command line import no JAX (0.2 s, not 1 s):
-    the parser builds only the options of the subcommand named, and the restart with malloc's huge pages
-    comes before the import. `lepp quality --help` lists the metrics, which imports it."""
+    """`lepp --help`, every subcommand's `--help` and parsing a `lepp mesh` command line import no JAX (0.2 s,
+    not 1 s): the parser builds only the options of the subcommand named, and the restart with malloc's huge
+    pages comes before the import. The metrics and `lepp stats` options come from JAX-free modules of the lazy
+    `lepp.studies`."""
     code = ("import contextlib, io, sys, lepp.cli._main as m\n"
             "argv = sys.argv[1:]\n"
             "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()) as out:\n"
@@ -561,7 +562,8 @@ def test_help_and_parsing_import_no_jax():
     for argv, jax_imported, usage in ((["--help"], False, True), (["mesh", "--help"], False, True),
                                       (["mesh", "x.node", "-o", "y.off"], False, False),
                                       (["mesh", "--random", "1e3", "--repair", "middle", "-o", "y.off"], False, False),
-                                      (["quality", "--help"], True, True)):
+                                      (["quality", "--help"], False, True), (["plot", "--help"], False, True),
+                                      (["stats", "--help"], False, True), (["stats", "--sizes", "1e2"], False, False)):
         r = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
         assert r.stdout.split() == [str(jax_imported), str(usage)], (argv, r.stdout)

@@ -1,44 +1,11 @@
-"""Studies of the meshes: the paper's Table 1 statistics, Voronoi comparisons, polygon quality, plots."""
+"""Studies of the meshes: the paper's Table 1 statistics, Voronoi comparisons, polygon quality, plots.
 
-from ._plot import neighbour_colouring, plot_mesh, polygon_adjacency
-from ._quality import METRICS, PolygonQuality, kernel_areas, polygon_quality
-from ._stats import (
-    COLUMNS,
-    PAPER_TABLE1,
-    StatsTable,
-    add_stats_arguments,
-    polygon_convexity,
-    random_points,
-    stats_outputs,
-    stats_report,
-    stats_table,
-    table_from_args,
-    table_row,
-    table_rows,
-)
-from ._voronoi import VoronoiCells, unit_square, voronoi_cells
+The names the command line reads first (`METRICS`, `add_stats_arguments`)
+import no JAX (`lepp.studies._metrics`, `lepp.studies._options`).
+"""
 
-__all__ = [
-    "polygon_quality",
-    "PolygonQuality",
-    "METRICS",
-    "kernel_areas",
-    "stats_table",
-    "StatsTable",
-    "table_row",
-    "table_rows",
-    "COLUMNS",
-    "PAPER_TABLE1",
-    "polygon_convexity",
-    "random_points",
-    "add_stats_arguments",
-    "table_from_args",
-    "stats_outputs",
-    "stats_report",
-    "voronoi_cells",
-    "VoronoiCells",
-    "unit_square",
-    "plot_mesh",
-    "polygon_adjacency",
-    "neighbour_colouring",
-]
+from .._namespace import lazy_namespace as _lazy_namespace
+
+# The names of `__init__.pyi`, each imported from its module when first used: importing one module of
+# this package imports none of the others (lepp._namespace).
+__getattr__, __dir__, __all__ = _lazy_namespace(__name__, __file__)

@@ -12,17 +12,7 @@ relative to each polygon's first vertex (`lepp.polygons.polygon_rings` gives it,
 previous vertex of every vertex), so that far from the origin only the small
 local differences are rounded (to float32 on JAX when x64 is off).
 
-| metric | meaning |
-|---|---|
-| `area`, `perimeter` | shoelace area, sum of edge lengths |
-| `num_edges` | number of polygon edges (= vertices, collinear ones included) |
-| `min_angle`, `max_angle` | smallest / largest interior angle, degrees (180 at a straight vertex, > 180 at a reflex one) |
-| `num_reflex` | vertices with an interior angle > 180 degrees |
-| `convex` | no reflex vertex |
-| `edge_ratio` | shortest / longest edge, in (0, 1] |
-| `isoperimetric` | 4 pi area / perimeter^2, in (0, 1], 1 for a disc |
-| `kernel_ratio` | kernel area / polygon area, in [0, 1], 1 for a convex polygon |
-| `star_shaped` | the kernel is not empty (it may be a segment or a point: then `kernel_ratio` is 0; VEM's star-shapedness with respect to a ball is `kernel_ratio > 0`) |
+The metrics' names and meanings are in `lepp.studies._metrics`.
 """
 
 from __future__ import annotations
@@ -36,22 +26,9 @@ import numpy as np
 
 from ..polygons import polygon_rings, shoelace_areas
 from ..triangulation import bucket_size
+from ._metrics import METRICS
 
-__all__ = ["PolygonQuality", "polygon_quality", "kernel_areas", "METRICS"]
-
-METRICS = (
-    "area",
-    "perimeter",
-    "num_edges",
-    "min_angle",
-    "max_angle",
-    "num_reflex",
-    "convex",
-    "edge_ratio",
-    "isoperimetric",
-    "kernel_ratio",
-    "star_shaped",
-)
+__all__ = ["PolygonQuality", "polygon_quality", "kernel_areas"]
 
 KERNEL_TOLERANCE = 1e-12  # relative to the polygon's size: a point this close to a half-plane is in it
 

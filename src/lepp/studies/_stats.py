@@ -41,8 +41,9 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from ..batch import MAX_UNION_TRIANGLES, mesh_unions
-from ..polygons import REPAIR_NAMES, PolygonMesh, polygon_rings
+from ..polygons import PolygonMesh, polygon_rings
 from ..triangulation import Triangulation
+from ._options import add_stats_arguments, parse_seeds_at, parse_sizes
 from ._voronoi import voronoi_cells
 
 __all__ = [
@@ -475,67 +476,18 @@ def paper_markdown() -> str:
     return "\n".join(lines) + "\n"
 
 
-def _parse_sizes(text: str) -> list[int]:
-    out = []
-    for part in text.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        try:
-            v = float(part)
-        except ValueError:
-            raise ValueError(f"--sizes: {part!r} is not a number") from None
-        if v != int(v) or v < 3:
-            raise ValueError(f"--sizes: {part!r} is not a point count >= 3")
-        out.append(int(v))
-    if not out:
-        raise ValueError("--sizes: give at least one size, e.g. 1e3,1e4")
-    return out
-
-
-def _parse_seeds_at(items) -> dict:
-    out = {}
-    for item in items or []:
-        n, sep, k = item.partition("=")
-        if not sep:
-            raise ValueError(f"--seeds-at: expected SIZE=SEEDS, got {item!r}")
-        out[_parse_sizes(n)[0]] = int(k)
-    return out
-
-
-def add_stats_arguments(parser, quiet: bool = True) -> None:
-    """Add the `lepp stats` options to an `argparse` parser (`quiet`: also `--quiet`)."""
-    parser.add_argument("--sizes", default="1e1,1e2,1e3,1e4",
-                        help="comma-separated point counts, e.g. 1e1,1e2,1e3,1e4,1e5,1e6 (default 1e1..1e4)")
-    parser.add_argument("--seeds", type=int, default=5, help="random seeds 0..SEEDS-1 per size (default 5)")
-    parser.add_argument("--seeds-at", action="append", metavar="SIZE=SEEDS",
-                        help="fewer or more seeds at one size, e.g. --seeds-at 1e6=2 (repeatable)")
-    parser.add_argument("--repair", default="max-area", choices=REPAIR_NAMES,
-                        help="repair criterion (default max-area, the paper's)")
-    parser.add_argument("--voronoi", default="hull", choices=["hull", "square", "none"],
-                        help="clip the Voronoi diagram of the same points to the hull or the unit square, "
-                             "or skip it (default hull)")
-    parser.add_argument("--triangulator", default="triangle", choices=["triangle", "scipy"])
-    parser.add_argument("--csv", metavar="PATH", help="write the table as CSV (mean and sd columns)")
-    parser.add_argument("--json", metavar="PATH", help="write summary, per-seed rows and settings as JSON")
-    parser.add_argument("--markdown", metavar="PATH", help="write the table as Markdown (mean ± sd)")
-    parser.add_argument("--paper", action="store_true", help="also print the paper's Table 1")
-    if quiet:
-        parser.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
 def table_from_args(args, stream=None) -> tuple[StatsTable, float]:
     """The `StatsTable` that parsed `lepp stats` options ask for, and the seconds it took.
 
     The progress bar goes to `stream` (default stderr) unless `args.quiet`.
     """
-    sizes = _parse_sizes(args.sizes)
+    sizes = parse_sizes(args.sizes)
     if args.seeds < 1:
         raise ValueError("--seeds must be >= 1")
     t0 = time.perf_counter()
     table = stats_table(sizes, args.seeds, repair=args.repair,
                         voronoi=None if args.voronoi == "none" else args.voronoi,
-                        triangulator=args.triangulator, seeds_per_size=_parse_seeds_at(args.seeds_at),
+                        triangulator=args.triangulator, seeds_per_size=parse_seeds_at(args.seeds_at),
                         progress=not args.quiet, stream=stream)
     return table, time.perf_counter() - t0
 
