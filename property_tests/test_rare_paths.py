@@ -7,6 +7,7 @@ search: these are the cases that killed the mutants of `mutants.py`):
   edge with no tip, which `separate` must cut (and with the balanced cut,
   checked against the brute force of `theory.balanced_cuts`);
 - a pinch at a boundary vertex with three fans, two of them one polygon;
+- a pinch at an interior vertex one region surrounds, with four fans;
 - an overflow of the buffers of the distinct-vertex count (the slow
   fallback) on a triangulation where a region owns two runs of corners at a
   vertex, so duplicates must be removed there too;
@@ -41,6 +42,8 @@ TIPLESS_BARRIERS = [("cracks", 165, 195), ("cracks", 189, 219), ("flipped", 51, 
 PINCHES = [("cracks", 145, 175), ("cracks", 147, 177), ("flipped", 189, 219), ("flipped", 303, 113)]
 #: ... a pinch at a boundary vertex with three fans.
 BOUNDARY_PINCHES = [("pslg", 284, 94)]
+#: ... a pinch at an interior vertex that one region surrounds, with four fans (the fewest there).
+SURROUNDED_PINCHES = [("clustered", 2000, 104)]
 #: ... overflowing candidate buffers in region_vertex_counts with a region owning two runs at a vertex.
 OVERFLOWS = [("flipped", 303, 113)]
 
@@ -84,6 +87,23 @@ def test_boundary_pinch_with_three_fans(case):
     _, forest, _, _ = th.replay_tip_repair(top, region_fr, cuts, "max-area")
     assert th.frontier_degree(top, forest.fr)[v] == 4, "precondition: three fans at the boundary pinch"
     assert (top.origin[top.twin < 0] == v).any(), "precondition: the pinch is on the boundary"
+
+
+@pytest.mark.parametrize("case", SURROUNDED_PINCHES)
+def test_pinch_at_a_vertex_one_region_surrounds(case):
+    """Where one region surrounds a vertex its fans make a cycle: a pinch needs four of them, parted by four
+    separators (barrier edges and cuts), the fewest `lepp.polygons._tips.pinch_candidates` searches there."""
+    top, m, info = mesh_and_check(case)
+    T = top.num_triangles
+    region_fr = np.isin(m.labels[: 3 * T], (th.FRONTIER, th.BOUNDARY_TERMINAL))
+    cuts = set(top.edge_keys(np.flatnonzero(m.frontier[: 3 * T] & ~region_fr)).tolist())
+    _, forest, _, _ = th.replay_tip_repair(top, region_fr, cuts, "max-area")
+    degree = th.frontier_degree(top, forest.fr)
+    interior = np.ones(top.num_points, bool)
+    interior[top.origin[top.twin < 0]] = False
+    surrounded = [v for v in info["defect_vertices"]["pinch"] if interior[v] and degree[v] == 4
+                  and np.unique(m.region_of_triangle[np.flatnonzero(top.origin == v) // 3]).size == 1]
+    assert surrounded, "precondition: a pinch at an interior vertex of one region, four frontier edges after the tip cuts"
 
 
 def candidate_buffers_overflow(tri: lepp.Triangulation) -> bool:

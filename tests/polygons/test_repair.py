@@ -113,7 +113,7 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     for h in np.flatnonzero(frontier[: 3 * T]):
         fans.setdefault(int(tris[h // 3, h % 3]), []).append(int(region[h // 3]))
     twice = sorted(v for v, r in fans.items() if len(set(r)) < len(r))
-    vertices, start, boundary = _tips.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles),
+    vertices, start, boundary, needed = _tips.pinch_candidates(code, many, np.flatnonzero(barrier), np.asarray(p.triangles),
                                                          region)
     assert set(twice) <= set(vertices.tolist())
     # expected: a region with two runs (two run starts), or an end of a barrier edge
@@ -128,6 +128,10 @@ def test_repair_candidates_tips_at_and_pinch_candidates(kind, n, seed):
     np.testing.assert_array_equal(vertices, np.flatnonzero(expect))
     np.testing.assert_array_equal(np.asarray(p.triangles).reshape(-1)[start], vertices)
     np.testing.assert_array_equal(boundary, on_boundary[vertices])
+    # separators a pinch needs: none where a region owns two runs, 4 where one region surrounds the vertex, else 2
+    owns_two = np.zeros(V, bool)
+    owns_two[[v for v, r in run_regions.items() if len(set(r)) < len(r)]] = True
+    np.testing.assert_array_equal(needed, np.where(owns_two[vertices], 0, np.where(starts[vertices] == 0, 4, 2)))
 
 
 # --- subtree areas and roots --------------------------------------------------

@@ -29,32 +29,32 @@ def separate_remaining(rr: RepairResult, candidates, pinch_sites, points, triang
 
     Barrier edges first: pinches can be found once no barrier edge is left
     (`find_pinches`). Every round cuts with `separate`, marks the cuts in
-    `frontier` (in place) and looks again.
+    `frontier` (in place) and looks again (for barrier edges, among those
+    found the round before only).
 
     **Arguments:** `rr` from `repair_barriers`; `candidates` `(B,)` sorted
     barrier half-edges of the regions (`repair_candidates`); `pinch_sites`
-    `(vertices, start, on_boundary)` from `pinch_candidates`; NumPy
+    `(vertices, start, on_boundary, needed)` from `pinch_candidates` (only the
+    vertices with the `needed` separators, barrier edges and cuts, are
+    searched for pinches); NumPy
     `points`, `triangles`, real `twins`, `frontier` `(3T,)` bool with the cuts
     of `rr` marked, `region` `(T,)`. **Returns:** `rr` with the new cuts added
     to `cut_half_edges` and its `parent` forest cut further (in place).
     """
     origin = triangles.reshape(-1)
-    verts, start, on_boundary = pinch_sites
-    # a tip has one region-level frontier edge (and is interior): a pinch there needs 3 cuts at it
-    at_tip = np.zeros(points.shape[0], dtype=bool)
-    at_tip[rr.tips] = True
-    at_tip = at_tip[verts]
-    candidates = candidates[candidates < twins[candidates]]  # one half-edge per edge
+    verts, start, on_boundary, needed = pinch_sites
+    barriers = candidates[candidates < twins[candidates]]  # one half-edge per edge
+    left = barriers  # those that may still have one polygon on both sides: cuts only split polygons
     parent = rr.parent
     while True:
-        bar = find_barriers(candidates, twins, parent)
+        bar = left = find_barriers(left, twins, parent)
         if bar.size:
             pairs = [(int(g // 3), int(twins[g] // 3), {int(origin[g]), int(origin[next_half_edge(g)])})
                      for g in bar]
         else:
-            c = rr.cut_half_edges
-            ends = np.bincount(np.concatenate([origin[c], origin[next_half_edge(c)]]), minlength=points.shape[0])
-            maybe = ~at_tip | (ends[verts] >= 3)
+            c = np.concatenate([barriers, rr.cut_half_edges])  # the separators: barrier edges and cuts
+            separators = np.bincount(np.concatenate([origin[c], origin[next_half_edge(c)]]), minlength=points.shape[0])
+            maybe = separators[verts] >= needed
             pinches = find_pinches(start[maybe], on_boundary[maybe], twins, frontier, region, parent)
             pairs = [(h1 // 3, h2 // 3, {int(origin[h1])}) for h1, h2 in pinches]
             if not pairs:

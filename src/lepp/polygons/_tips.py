@@ -136,10 +136,21 @@ def pinch_candidates(packed, many, candidates, triangles, region) -> tuple[np.nd
     barrier half-edge itself at its origin, else the vertex's largest run
     start (`vertex_fans` may start anywhere).
 
+    Inside one run, the fans are parted by *separators*, the barrier edges
+    and the cuts at the vertex, and neighbouring fans are different
+    polygons (a cut parts two trees; a barrier edge left with one polygon on
+    both sides is separated first). So two fans of one run can be one polygon
+    only if the run has three fans, two separators; where one region
+    surrounds the vertex (no run starts: the fans make a cycle, each a
+    neighbour of the two beside it), four. `needed` says how many
+    separators a pinch at each vertex needs: 0 where a region owns two runs,
+    4 where one region surrounds it (a tip: its barrier edge and 3 cuts),
+    else 2.
+
     **Arguments:** NumPy or JAX `packed` `(V,)` and `many` `(3T,)` bool from
     `vertex_runs`, `candidates` `(B,)` int, `triangles` `(T, 3)` int32,
-    `region` `(T,)` int32. **Returns:** `(vertices, start, boundary)`, `(n,)`
-    each. Host, not jittable.
+    `region` `(T,)` int32. **Returns:** `(vertices, start, boundary,
+    needed)`, `(n,)` each. Host, not jittable.
     """
     packed = np.asarray(packed)
     origin = triangles.reshape(-1)
@@ -155,4 +166,5 @@ def pinch_candidates(packed, many, candidates, triangles, region) -> tuple[np.nd
     g = np.asarray(candidates, dtype=np.int64)
     start[origin[g]] = g
     vertices = np.flatnonzero(start >= 0)
-    return vertices, start[vertices], (packed[vertices] & 1) > 0
+    needed = np.where(twice[vertices], 0, np.where(packed[vertices] >> 1 == 0, 4, 2))
+    return vertices, start[vertices], (packed[vertices] & 1) > 0, needed
