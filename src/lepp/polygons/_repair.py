@@ -141,30 +141,32 @@ class TipFans:
 
 
 def tip_fans(twins: np.ndarray, parent: np.ndarray, barrier: np.ndarray) -> TipFans:
-    """Clockwise candidate edges around every tip (`rot^-1(x) = next(twin(x))`)."""
+    """Clockwise candidate edges around every tip (`rot^-1(x) = next(twin(x))`).
+
+    Each step rotates only the tips whose fan has not come back to their barrier half-edge yet.
+    """
     K = barrier.shape[0]
-    cols, across = [], []  # candidate x per step, and twin(x) (the next step needs it anyway)
-    x = barrier.copy()
-    g = twins[x]
-    active = np.ones(K, dtype=bool)
+    steps = []  # (tips, candidate x, twin(x)) of every step: the next step needs twin(x) anyway
+    rows = np.arange(K)
+    g = twins[barrier]
     while True:
-        x = np.where(active, next_half_edge(g), -1)
-        active &= x != barrier
-        if not active.any():
+        x = next_half_edge(g)
+        go = x != barrier[rows]
+        rows, x = rows[go], x[go]
+        if not rows.size:
             break
-        x = np.where(active, x, -1)
-        g = twins[np.where(active, x, 0)]
-        cols.append(x)
-        across.append(g)
-    if not cols:
-        return TipFans(np.full((K, 1), -1), np.full((K, 1), -1), np.zeros(K, np.int64))
-    he = np.stack(cols, axis=1)
-    ok = he >= 0
-    t_here = he[ok] // 3
-    t_next = np.stack(across, axis=1)[ok] // 3
-    child = np.full(he.shape, -1, dtype=np.int64)
-    child[ok] = np.where(parent[t_here] == t_next, t_here, t_next)
-    return TipFans(he, child, ok.sum(axis=1))
+        g = twins[x]
+        steps.append((rows, x, g))
+    D = max(len(steps), 1)
+    he = np.full((K, D), -1, dtype=np.int64)
+    child = np.full((K, D), -1, dtype=np.int64)
+    count = np.zeros(K, dtype=np.int64)
+    for d, (r, x, g) in enumerate(steps):
+        t_here, t_next = x // 3, g // 3
+        he[r, d] = x
+        child[r, d] = np.where(parent[t_here] == t_next, t_here, t_next)
+        count[r] = d + 1
+    return TipFans(he, child, count)
 
 
 def choose_split(fans: TipFans, rows: np.ndarray, sub: np.ndarray, area: np.ndarray,
