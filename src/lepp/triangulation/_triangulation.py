@@ -405,8 +405,9 @@ def twins_from_neighbors(tris: np.ndarray, neighbors, flipped: np.ndarray, *, sp
         raise ValueError(f"neighbors must have shape {(T, 3)}, got {nb.shape}")
     if nb.size and (nb.max() >= T or nb.min() < -1):
         raise ValueError("neighbor indices out of range")
-    nb = nb.astype(np.int32)  # T < 2**31 / 4 (checked with the triangles)
-    if flipped.any():
+    swap = bool(flipped.any())
+    nb = nb.astype(np.int32, copy=swap)  # T < 2**31 / 4 (checked with the triangles); copied only to be written
+    if swap:
         nb[flipped, 1], nb[flipped, 2] = nb[flipped, 2].copy(), nb[flipped, 1].copy()
     nh = 3 * T
     corners = [np.ascontiguousarray(tris[:, c]) for c in range(3)]
