@@ -243,17 +243,19 @@ def repair_barriers(points, triangles, twins, frontier, valid, parent, region,
         longest = longest_edges_exact(points, triangles)
         links = np.asarray(tree_links(jnp.asarray(triangles), jnp.asarray(twins, dtype=jnp.int32), jnp.asarray(longest),
                                       jnp.asarray(frontier)))
-    sub = subtree_areas_of_trees(links, points, triangles, twins, longest, frontier,
-                                 np.unique(tree_roots(parent, barrier // 3)))
+    tip_tri = barrier // 3
+    polygons = np.unique(tree_roots(parent, tip_tri), return_index=True, return_counts=True)  # the first round's
+    sub = subtree_areas_of_trees(links, points, triangles, twins, longest, frontier, polygons[0])
     fans = tip_fans(twins, parent, barrier)  # the candidate cut edges of every tip
     origin = triangles.reshape(-1)
-    tip_tri = barrier // 3
     cuts = []
     open_ = np.ones(tips.size, dtype=bool)
     while open_.any():
         rows = np.flatnonzero(open_)
-        root = tree_roots(parent, tip_tri[rows])
-        uroot, first, b = np.unique(root, return_index=True, return_counts=True)
+        if polygons is None:  # the cuts of the round before moved the roots
+            polygons = np.unique(tree_roots(parent, tip_tri[rows]), return_index=True, return_counts=True)
+        uroot, first, b = polygons
+        polygons = None
         rows = rows[first]  # one tip per polygon this round
         col = choose_split(fans, rows, sub, sub[uroot], b, criterion)
         he = fans.half_edges[rows, col]
