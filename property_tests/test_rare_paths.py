@@ -70,6 +70,15 @@ def test_some_tipless_barrier_is_checked_against_the_brute_force():
     assert sum(mesh_and_check(c)[2]["balanced_checked"] for c in TIPLESS_BARRIERS + PINCHES) >= 3
 
 
+def frontier_degree_after_tip_cuts(top, m) -> np.ndarray:
+    """`(V,)` frontier edges at every vertex once the tip cuts of the max-area mesh `m` are replayed (`theory.py`)."""
+    T = top.num_triangles
+    region_fr = np.isin(m.labels[: 3 * T], (th.FRONTIER, th.BOUNDARY_TERMINAL))
+    cuts = set(top.edge_keys(np.flatnonzero(m.frontier[: 3 * T] & ~region_fr)).tolist())
+    _, forest, _, _ = th.replay_tip_repair(top, region_fr, cuts, "max-area")
+    return th.frontier_degree(top, forest.fr)
+
+
 @pytest.mark.parametrize("case", PINCHES + BOUNDARY_PINCHES)
 def test_pinch_is_separated(case):
     top, m, info = mesh_and_check(case)
@@ -80,12 +89,8 @@ def test_pinch_is_separated(case):
 def test_boundary_pinch_with_three_fans(case):
     top, m, info = mesh_and_check(case)
     (v, *_) = info["defect_vertices"]["boundary_pinch"]
-    # the frontier after the replayed tip cuts: a boundary vertex with 4 frontier edges has 3 fans
-    T = top.num_triangles
-    region_fr = np.isin(m.labels[: 3 * T], (th.FRONTIER, th.BOUNDARY_TERMINAL))
-    cuts = set(top.edge_keys(np.flatnonzero(m.frontier[: 3 * T] & ~region_fr)).tolist())
-    _, forest, _, _ = th.replay_tip_repair(top, region_fr, cuts, "max-area")
-    assert th.frontier_degree(top, forest.fr)[v] == 4, "precondition: three fans at the boundary pinch"
+    # a boundary vertex with 4 frontier edges after the tip cuts has 3 fans
+    assert frontier_degree_after_tip_cuts(top, m)[v] == 4, "precondition: three fans at the boundary pinch"
     assert (top.origin[top.twin < 0] == v).any(), "precondition: the pinch is on the boundary"
 
 
@@ -94,11 +99,7 @@ def test_pinch_at_a_vertex_one_region_surrounds(case):
     """Where one region surrounds a vertex its fans make a cycle: a pinch needs four of them, parted by four
     separators (barrier edges and cuts), the fewest `lepp.polygons._tips.pinch_candidates` searches there."""
     top, m, info = mesh_and_check(case)
-    T = top.num_triangles
-    region_fr = np.isin(m.labels[: 3 * T], (th.FRONTIER, th.BOUNDARY_TERMINAL))
-    cuts = set(top.edge_keys(np.flatnonzero(m.frontier[: 3 * T] & ~region_fr)).tolist())
-    _, forest, _, _ = th.replay_tip_repair(top, region_fr, cuts, "max-area")
-    degree = th.frontier_degree(top, forest.fr)
+    degree = frontier_degree_after_tip_cuts(top, m)
     interior = np.ones(top.num_points, bool)
     interior[top.origin[top.twin < 0]] = False
     surrounded = [v for v in info["defect_vertices"]["pinch"] if interior[v] and degree[v] == 4
